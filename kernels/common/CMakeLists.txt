@@ -1,0 +1,1 @@
+target_sources(attslam_kernels PRIVATE status.cc isa.cc)

@@ -1,0 +1,6 @@
+target_sources(attslam_kernels PRIVATE hamming_scalar.cc)
+if(ATTSLAM_ARCH_X86)
+  attslam_isa_sources(attslam_kernels avx2 hamming_avx2.cc)
+elseif(ATTSLAM_ARCH_ARM64)
+  attslam_isa_sources(attslam_kernels neon hamming_neon.cc)
+endif()

@@ -1,0 +1,14 @@
+// The subcommands of `attslam`, one pair per cmd_<name>.cc: its spec (name, usage, options) and its entry point.
+#pragma once
+
+#include "runtime/apps/cli.h"
+
+namespace attslam::cli {
+
+CommandSpec InfoCommandSpec();
+int RunInfo(const ArgList& args);
+
+CommandSpec EvalCommandSpec();
+int RunEval(const ArgList& args);
+
+}  // namespace attslam::cli

@@ -1,0 +1,7 @@
+target_sources(attslam_runtime PRIVATE
+  alignment.cc
+  association.cc
+  evaluate.cc
+  metrics.cc
+  stats.cc
+)

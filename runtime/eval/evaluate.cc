@@ -1,0 +1,50 @@
+#include "runtime/eval/evaluate.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace attslam::eval {
+namespace {
+
+std::string FormatNumber(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+Status EvalOptions::Validate() const {
+  if (!std::isfinite(max_dt_s) || max_dt_s < 0) {
+    return Status::InvalidArgument("max_dt: must be a finite number >= 0 s, got " + FormatNumber(max_dt_s));
+  }
+  if (rpe.unit == DeltaUnit::kFrames && (!(rpe.delta >= 1) || rpe.delta != std::floor(rpe.delta))) {
+    return Status::InvalidArgument("delta: must be a whole number of frames >= 1, got " + FormatNumber(rpe.delta));
+  }
+  if (rpe.unit == DeltaUnit::kMetres && (!std::isfinite(rpe.delta) || !(rpe.delta > 0))) {
+    return Status::InvalidArgument("delta: must be a length > 0 m, got " + FormatNumber(rpe.delta));
+  }
+  return Status::Ok();
+}
+
+Result<EvalReport> Evaluate(const Trajectory& gt_in, const Trajectory& est, const EvalOptions& options) {
+  ATTSLAM_RETURN_IF_ERROR(options.Validate());
+  EvalReport report;
+  Trajectory gt_camera;
+  const Trajectory* gt = &gt_in;
+  if (options.gt_T_b_c) {
+    gt_camera = BodyToCamera(gt_in, *options.gt_T_b_c);
+    gt = &gt_camera;
+    report.gt_converted_to_camera = true;
+  }
+  ATTSLAM_ASSIGN_OR_RETURN(report.association, Associate(*gt, est, options.pairing, options.max_dt_s));
+  ATTSLAM_ASSIGN_OR_RETURN(report.alignment, AlignTrajectories(*gt, est, report.association, options.alignment));
+  report.ate = ComputeAte(*gt, est, report.association, report.alignment.S_gt_est);
+  ATTSLAM_ASSIGN_OR_RETURN(report.rpe,
+                           ComputeRpe(*gt, est, report.association, report.alignment.S_gt_est, options.rpe));
+  report.log_error = ComputeSe3LogRmse(*gt, est, report.association);
+  return report;
+}
+
+}  // namespace attslam::eval

@@ -1,0 +1,19 @@
+# tests for runtime/eval
+attslam_add_test(test_eval_stats SOURCES test_stats.cc LIBS attslam::runtime LABELS "unit")
+attslam_add_test(test_eval_association SOURCES test_association.cc LIBS attslam::runtime LABELS "unit")
+attslam_add_test(test_eval_alignment SOURCES test_alignment.cc LIBS attslam::runtime LABELS "unit")
+attslam_add_test(test_eval_ate SOURCES test_ate.cc LIBS attslam::runtime LABELS "unit")
+attslam_add_test(test_eval_rpe SOURCES test_rpe.cc LIBS attslam::runtime LABELS "unit")
+attslam_add_test(test_eval_log_error SOURCES test_log_error.cc LIBS attslam::runtime LABELS "unit")
+attslam_add_test(test_eval_evaluate SOURCES test_evaluate.cc LIBS attslam::runtime LABELS "unit")
+attslam_add_test(test_eval_reference_data SOURCES test_reference_data.cc LIBS attslam::runtime LABELS "unit;data")
+
+# `attslam eval` in-process (attslam_cli) and, for exit codes, the built binary.
+if(TARGET attslam_cli)
+  attslam_add_test(test_eval_cli SOURCES test_eval_cli.cc
+    LIBS attslam_cli attslam::runtime nlohmann_json::nlohmann_json LABELS "unit")
+  target_compile_definitions(test_eval_cli PRIVATE ATTSLAM_BINARY="$<TARGET_FILE:attslam>")
+  add_dependencies(test_eval_cli attslam)
+  attslam_add_test(test_eval_cli_data SOURCES test_eval_cli_data.cc
+    LIBS attslam_cli attslam::runtime nlohmann_json::nlohmann_json LABELS "unit;data")
+endif()
