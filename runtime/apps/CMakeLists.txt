@@ -3,6 +3,7 @@
 add_library(attslam_cli STATIC
   cli.cc
   cmd_info.cc
+  cmd_synth.cc
   cmd_eval.cc
 )
 target_link_libraries(attslam_cli PUBLIC attslam::runtime PRIVATE nlohmann_json::nlohmann_json attslam_warnings)

@@ -11,4 +11,7 @@ int RunInfo(const ArgList& args);
 CommandSpec EvalCommandSpec();
 int RunEval(const ArgList& args);
 
+CommandSpec SynthCommandSpec();
+int RunSynth(const ArgList& args);
+
 }  // namespace attslam::cli

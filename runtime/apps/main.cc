@@ -18,6 +18,7 @@ std::vector<Command> AllCommands() {
   return {
       {&InfoCommandSpec, &RunInfo},
       {&EvalCommandSpec, &RunEval},
+      {&SynthCommandSpec, &RunSynth},
   };
 }
 

@@ -100,13 +100,13 @@ fs::path TempDir(const std::string& name) {
 TEST(AttslamBinary, HelpVersionAndUnknownCommands) {
   CliRun help = RunAttslam("--help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* cmd : {"info", "eval"}) EXPECT_NE(help.out.find(cmd), std::string::npos) << cmd;
+  for (const char* cmd : {"info", "eval", "synth"}) EXPECT_NE(help.out.find(cmd), std::string::npos) << cmd;
   EXPECT_EQ(RunAttslam("--version").exit_code, 0);
   CliRun unknown = RunAttslam("frobnicate");
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.out.find("unknown command 'frobnicate'"), std::string::npos);
   EXPECT_EQ(RunAttslam("").exit_code, 2);
-  for (const char* cmd : {"info", "eval"}) {
+  for (const char* cmd : {"info", "eval", "synth"}) {
     CliRun h = RunAttslam(std::string(cmd) + " --help");
     EXPECT_EQ(h.exit_code, 0) << cmd;
     EXPECT_NE(h.out.find("usage: attslam " + std::string(cmd)), std::string::npos) << h.out;
@@ -123,6 +123,28 @@ TEST(AttslamBinary, InfoReportsTheIsaAndHonoursTheOverride) {
   CliRun bad = RunAttslam("info", "ATTSLAM_ISA=sse9");
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.out.find("ATTSLAM_ISA"), std::string::npos);
+}
+
+TEST(AttslamBinary, SynthWritesASequenceAndRefusesBadInput) {
+  const fs::path dir = TempDir("synth");
+  CliRun ok = RunAttslam("synth --duration 0.3 --out " + (dir / "seq").string());
+  EXPECT_EQ(ok.exit_code, 0) << ok.out;
+  EXPECT_TRUE(fs::exists(dir / "seq/mav0/cam0/data.csv"));
+  EXPECT_TRUE(fs::exists(dir / "seq/groundtruth_cam0.txt"));
+
+  {
+    std::ofstream f(dir / "short.txt");
+    f << "# one pose only\n1.0 0 0 0 0 0 0 1\n";
+  }
+  CliRun short_traj = RunAttslam("synth --trajectory " + (dir / "short.txt").string() + " --out " + (dir / "x").string());
+  EXPECT_EQ(short_traj.exit_code, 1) << short_traj.out;
+  EXPECT_NE(short_traj.out.find("short.txt"), std::string::npos) << short_traj.out;
+  EXPECT_FALSE(fs::exists(dir / "x"));
+
+  CliRun bad_flag = RunAttslam("synth --noise loud");
+  EXPECT_EQ(bad_flag.exit_code, 2);
+  EXPECT_NE(bad_flag.out.find("--noise"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 }  // namespace
