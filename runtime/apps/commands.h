@@ -14,4 +14,7 @@ int RunEval(const ArgList& args);
 CommandSpec SynthCommandSpec();
 int RunSynth(const ArgList& args);
 
+CommandSpec OrbCommandSpec();
+int RunOrb(const ArgList& args);
+
 }  // namespace attslam::cli

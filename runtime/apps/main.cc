@@ -19,6 +19,7 @@ std::vector<Command> AllCommands() {
       {&InfoCommandSpec, &RunInfo},
       {&EvalCommandSpec, &RunEval},
       {&SynthCommandSpec, &RunSynth},
+      {&OrbCommandSpec, &RunOrb},
   };
 }
 

@@ -1,0 +1,59 @@
+// One pyramid level of the ORB extractor: its buffers and the stages that run on it (internal to kernels/orb).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "kernels/orb/orb_distribute.h"
+#include "kernels/orb/orb_extractor.h"
+#include "kernels/orb/orb_kernels.h"
+#include "kernels/orb/orb_pattern.h"
+
+namespace attslam::kernels::orb {
+
+struct LevelTimes {
+  double pyramid_ms = 0, fast_ms = 0, distribute_ms = 0, orient_ms = 0, blur_ms = 0, describe_ms = 0;
+};
+
+struct OrbLevel {
+  OrbLevelInfo info;
+  // The level image: the caller's pixels for level 0, `storage` for the others.
+  const std::uint8_t* image = nullptr;
+  std::ptrdiff_t stride = 0;
+  std::vector<std::uint8_t> storage;
+  ResizePlan plan;                   // from the previous level (levels >= 1)
+  std::vector<std::int16_t> h_rows;  // two horizontally resampled rows of the previous level
+
+  // FAST: scores, zero outside [e, w - e) x [e, h - e) so the 3x3 suppression needs no border test.
+  std::vector<std::uint8_t> score;
+  std::ptrdiff_t score_stride = 0;
+  std::vector<int> cell_x, cell_y;  // cell boundaries (detection area), cells = size() - 1
+  std::vector<std::uint8_t> column_max, thresholds;
+  std::vector<std::uint16_t> xs;
+  std::vector<FastCandidate> candidates;
+
+  QuadtreeDistributor distributor;
+  std::vector<int> selected;
+  std::vector<std::int32_t> xy, moments;
+  std::vector<BriefJob> jobs;
+
+  std::vector<std::uint8_t> blurred;  // same geometry as the image
+  std::ptrdiff_t blurred_stride = 0;
+  std::vector<std::uint16_t> blur_tmp;
+
+  // Results in level pixels, and their descriptors.
+  std::vector<Keypoint> keypoints;
+  std::vector<std::uint8_t> descriptors;
+  LevelTimes times;
+};
+
+// Sizes every buffer of `level` for info.width x info.height (`previous` is the level above, or nullptr for 0).
+void AllocateLevel(const OrbExtractorOptions& options, const OrbLevel* previous, OrbLevel* level);
+// Resamples `previous` into level->storage.
+void ResizeLevel(const OrbKernels& k, const OrbLevel& previous, OrbLevel* level);
+// FAST, distribution, orientation, smoothing and descriptors of one level; fills keypoints (level-0 coordinates)
+// and descriptors, and level->times except pyramid_ms.
+void ProcessLevel(const OrbKernels& k, const OrbExtractorOptions& options, OrbLevel* level);
+
+}  // namespace attslam::kernels::orb

@@ -1,0 +1,174 @@
+// `attslam orb IMAGE_DIR`: time ORB extraction on a folder of frames, per stage, optionally next to cv::ORB.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "kernels/common/isa.h"
+#include "kernels/orb/orb_extractor.h"
+#include "runtime/apps/cli.h"
+#include "runtime/apps/commands.h"
+#include "runtime/frontend/orb_profile.h"
+
+namespace attslam::cli {
+namespace {
+
+nlohmann::json StatsJson(const frontend::TimingStats& t) {
+  return {{"mean_ms", t.mean_ms}, {"median_ms", t.median_ms}, {"min_ms", t.min_ms}, {"max_ms", t.max_ms}};
+}
+
+nlohmann::json ProfileJson(const frontend::OrbProfile& p, bool stages) {
+  nlohmann::json j = {{"name", p.name},
+                      {"frames_timed", p.frames},
+                      {"total", StatsJson(p.total)},
+                      {"keypoints", {{"mean", p.keypoints_mean}, {"min", p.keypoints_min}, {"max", p.keypoints_max}}},
+                      {"keypoints_per_level", p.keypoints_per_level}};
+  if (stages) {
+    j["stages"] = {
+        {"pyramid", StatsJson(p.pyramid)}, {"fast", StatsJson(p.fast)}, {"distribute", StatsJson(p.distribute)},
+        {"orient", StatsJson(p.orient)},   {"blur", StatsJson(p.blur)}, {"describe", StatsJson(p.describe)}};
+  }
+  return j;
+}
+
+void PrintProfile(const frontend::OrbProfile& p, bool stages) {
+  std::printf("%-14s mean %7.3f ms  median %7.3f ms  (min %.3f, max %.3f; %d frames timed)\n", p.name.c_str(),
+              p.total.mean_ms, p.total.median_ms, p.total.min_ms, p.total.max_ms, p.frames);
+  if (stages) {
+    const std::pair<const char*, const frontend::TimingStats*> rows[] = {
+        {"pyramid", &p.pyramid}, {"fast", &p.fast}, {"distribute", &p.distribute},
+        {"orient", &p.orient},   {"blur", &p.blur}, {"describe", &p.describe}};
+    for (const auto& [name, t] : rows) {
+      std::printf("  %-12s mean %7.3f ms  median %7.3f ms\n", name, t->mean_ms, t->median_ms);
+    }
+  }
+  std::printf("  keypoints    mean %.1f  min %d  max %d  per level:", p.keypoints_mean, p.keypoints_min,
+              p.keypoints_max);
+  for (double c : p.keypoints_per_level) std::printf(" %.1f", c);
+  std::printf("\n");
+}
+
+}  // namespace
+
+CommandSpec OrbCommandSpec() {
+  CommandSpec s;
+  s.name = "orb";
+  s.summary = "time ORB extraction on a folder of frames, per stage, optionally next to cv::ORB";
+  s.usage =
+      "attslam orb IMAGE_DIR [--features N] [--levels L] [--scale S] [--isa auto|scalar|avx2|neon] [--repeat R] "
+      "[--two-threads] [--compare-opencv] [--json]";
+  s.description =
+      "Extracts ORB features (ORB-SLAM's algorithm on the SIMD kernels of kernels/orb) from every .png/.jpg of\n"
+      "IMAGE_DIR, R times after one untimed pass, and prints the mean and median milliseconds per frame with the\n"
+      "time of each stage and the keypoint counts. --compare-opencv times cv::ORB::detectAndCompute with the same\n"
+      "features, levels, scale and FAST threshold in the same run; both then use one thread. The ISA is --isa, else\n"
+      "ATTSLAM_ISA, else the best this CPU runs.";
+  s.options = {
+      {"features", "N", "features per frame", "1000"},
+      {"levels", "L", "pyramid levels", "8"},
+      {"scale", "S", "scale factor between levels", "1.2"},
+      {"isa", "NAME", "auto, scalar, avx2 or neon", ""},
+      {"repeat", "R", "timed passes over the frames", "3"},
+      {"two-threads", "", "split the pyramid levels over two threads", ""},
+      {"compare-opencv", "", "also time cv::ORB with equal settings", ""},
+      {"json", "", "print JSON", ""},
+  };
+  s.min_positionals = 1;
+  s.max_positionals = 1;
+  return s;
+}
+
+int RunOrb(const ArgList& args) {
+  Result<long long> features = args.GetInt("features", 1000);
+  Result<long long> levels = args.GetInt("levels", 8);
+  Result<double> scale = args.GetDouble("scale", 1.2);
+  Result<long long> repeat = args.GetInt("repeat", 3);
+  for (const Status* st : {&features.status(), &levels.status(), &scale.status(), &repeat.status()}) {
+    if (!st->ok()) {
+      PrintError("orb", *st);
+      return kExitUsage;
+    }
+  }
+  if (*repeat < 1 || *repeat > 1000) {
+    PrintError("orb", Status::InvalidArgument("--repeat: expected 1..1000, found " + std::to_string(*repeat)));
+    return kExitUsage;
+  }
+  kernels::orb::OrbExtractorOptions options;
+  options.features = static_cast<int>(std::clamp<long long>(*features, -1, 10000000));
+  options.levels = static_cast<int>(std::clamp<long long>(*levels, -1, 1000));
+  options.scale_factor = static_cast<float>(*scale);
+  options.two_threads = args.Has("two-threads");
+  if (Status st = options.Validate(); !st.ok()) {
+    PrintError("orb", st);
+    return kExitUsage;
+  }
+  const std::optional<std::string> isa_name = args.Get("isa");
+  Result<kernels::Isa> isa = isa_name ? kernels::ParseIsa(*isa_name) : kernels::IsaFromEnvironment();
+  if (!isa.ok()) {
+    PrintError("orb", isa.status());
+    return kExitUsage;
+  }
+  Result<std::vector<cv::Mat>> frames = frontend::LoadImageFolder(args.positionals()[0]);
+  if (!frames.ok()) {
+    PrintError("orb", frames.status());
+    return kExitFailure;
+  }
+  auto extractor = kernels::orb::OrbExtractor::Create(options, *isa);
+  if (!extractor.ok()) {
+    PrintError("orb", extractor.status());
+    return kExitFailure;
+  }
+  const bool compare = args.Has("compare-opencv");
+  if (compare) cv::setNumThreads(1);
+  Result<frontend::OrbProfile> ours = frontend::ProfileOrb(**extractor, *frames, static_cast<int>(*repeat));
+  if (!ours.ok()) {
+    PrintError("orb", ours.status());
+    return kExitFailure;
+  }
+  std::optional<frontend::OrbProfile> theirs;
+  if (compare) {
+    Result<frontend::OrbProfile> cv_profile = frontend::ProfileOpenCvOrb(options, *frames, static_cast<int>(*repeat));
+    if (!cv_profile.ok()) {
+      PrintError("orb", cv_profile.status());
+      return kExitFailure;
+    }
+    theirs = *cv_profile;
+  }
+  const cv::Size size = frames->front().size();
+  if (args.Has("json")) {
+    nlohmann::json j = {{"image_dir", args.positionals()[0]},
+                        {"frames", frames->size()},
+                        {"width", size.width},
+                        {"height", size.height},
+                        {"features", options.features},
+                        {"levels", options.levels},
+                        {"scale", options.scale_factor},
+                        {"two_threads", options.two_threads},
+                        {"repeat", *repeat},
+                        {"isa", kernels::IsaName(*isa)},
+                        {"cpu_features", kernels::DescribeCpuFeatures()},
+                        {"attslam", ProfileJson(*ours, true)}};
+    if (theirs) {
+      j["opencv"] = ProfileJson(*theirs, false);
+      j["median_ratio_vs_opencv"] = ours->total.median_ms / theirs->total.median_ms;
+    }
+    std::printf("%s\n", j.dump(2).c_str());
+    return kExitOk;
+  }
+  std::printf("%zu frames of %dx%d from %s; %d features, %d levels, scale %.3g, %s, %s\n", frames->size(), size.width,
+              size.height, args.positionals()[0].c_str(), options.features, options.levels,
+              static_cast<double>(options.scale_factor), options.two_threads ? "two threads" : "one thread",
+              kernels::DescribeCpuFeatures().c_str());
+  PrintProfile(*ours, true);
+  if (theirs) {
+    PrintProfile(*theirs, false);
+    std::printf("median ratio attslam / cv::ORB: %.3f\n", ours->total.median_ms / theirs->total.median_ms);
+  }
+  return kExitOk;
+}
+
+}  // namespace attslam::cli
