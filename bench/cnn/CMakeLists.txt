@@ -1,0 +1,3 @@
+# int8 SalNavNet conv layers at 192x256 (full width and lite x0.25): GMAC/s of every variant this CPU has, with
+# the scalar reference in the same run and the SIMD / scalar ratio printed at the end.
+attslam_add_benchmark(cnn_benchmark cnn_benchmark.cc)
