@@ -2,6 +2,7 @@
 // through the EuRoC reader with ground truth equal to the render poses; bad input is refused cleanly.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -112,6 +113,7 @@ TEST(SynthGeometry, CheckerCornersLandWhereTheCameraModelProjectsThem) {
       for (const cv::Point2f& f : found) nearest = std::min(nearest, std::hypot(f.x - px.x(), f.y - px.y()));
       worst = std::max(worst, nearest);
     }
+    std::printf("checker view %zu: worst of 49 corners %.3f px from Camera::Project\n", k, worst);
     EXPECT_LT(worst, 0.5) << "view " << k << ": worst corner error " << worst << " px";
   }
 }
