@@ -18,10 +18,14 @@ foreach(dir kernels runtime)
     continue()
   endif()
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/attslam/${dir}
-    FILES_MATCHING PATTERN "*.h" PATTERN "apps" EXCLUDE)
+    FILES_MATCHING PATTERN "*.h" PATTERN "apps" EXCLUDE PATTERN "internal" EXCLUDE)
 endforeach()
 install(EXPORT attslamTargets NAMESPACE attslam:: DESTINATION ${ATTSLAM_INSTALL_CMAKEDIR})
 
+get_property(ATTSLAM_HAVE_KERNELS_BA GLOBAL PROPERTY ATTSLAM_HAVE_KERNELS_BA)
+if(ATTSLAM_HAVE_KERNELS_BA)
+  install(FILES ${PROJECT_SOURCE_DIR}/cmake/FindCHOLMOD.cmake DESTINATION ${ATTSLAM_INSTALL_CMAKEDIR})
+endif()
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/attslamConfig.cmake.in
   ${PROJECT_BINARY_DIR}/attslamConfig.cmake INSTALL_DESTINATION ${ATTSLAM_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/attslamConfigVersion.cmake COMPATIBILITY SameMinorVersion)

@@ -6,6 +6,7 @@ add_library(attslam_cli STATIC
   cmd_synth.cc
   cmd_eval.cc
   cmd_orb.cc
+  cmd_ba.cc
 )
 target_link_libraries(attslam_cli PUBLIC attslam::runtime PRIVATE nlohmann_json::nlohmann_json attslam_warnings)
 target_compile_definitions(attslam_cli PRIVATE

@@ -17,4 +17,7 @@ int RunSynth(const ArgList& args);
 CommandSpec OrbCommandSpec();
 int RunOrb(const ArgList& args);
 
+CommandSpec BaCommandSpec();
+int RunBa(const ArgList& args);
+
 }  // namespace attslam::cli

@@ -20,6 +20,7 @@ std::vector<Command> AllCommands() {
       {&EvalCommandSpec, &RunEval},
       {&SynthCommandSpec, &RunSynth},
       {&OrbCommandSpec, &RunOrb},
+      {&BaCommandSpec, &RunBa},
   };
 }
 

@@ -1,0 +1,324 @@
+// The per-point Schur elimination (math and layouts: schur_kernel.h). No include guard and no includes on purpose:
+// each schur_kernel_<isa>.cc includes this once inside its own namespace, after <cstdint> and schur_kernel.h, so
+// that every ISA gets its own instances of these templates. No std:: function is called either: an inline std
+// template compiled with two instruction sets would be one symbol the linker may take from either file.
+
+constexpr int kMaxDynamicCameraDim = 16;
+
+// False for inf and NaN.
+inline bool Finite(double x) {
+  return x - x == 0.0;
+}
+inline double Clamp(double x, double lo, double hi) {
+  return x < lo ? lo : (x > hi ? hi : x);
+}
+
+// Inverse of a symmetric 3 x 3 matrix A = [a b c; b d e; c e f] (row-major) by cofactors, after Sylvester's test
+// for positive definiteness (leading minors > 0). False for an indefinite, singular or non-finite A.
+inline bool InverseSpd3(const double* A, double* Ai) {
+  const double a = A[0], b = A[1], c = A[2], d = A[4], e = A[5], f = A[8];
+  const double c00 = d * f - e * e, c01 = c * e - b * f, c02 = b * e - c * d;
+  const double minor2 = a * d - b * b;
+  const double det = a * c00 + b * c01 + c * c02;
+  if (!(a > 0.0) || !(minor2 > 0.0) || !(det > 0.0) || !Finite(det)) return false;
+  const double s = 1.0 / det;
+  const double c11 = a * f - c * c, c12 = b * c - a * e;
+  Ai[0] = s * c00, Ai[1] = s * c01, Ai[2] = s * c02;
+  Ai[3] = Ai[1], Ai[4] = s * c11, Ai[5] = s * c12;
+  Ai[6] = Ai[2], Ai[7] = Ai[5], Ai[8] = s * minor2;
+  return Finite(Ai[0] + Ai[4] + Ai[8]);
+}
+
+// A camera-sized column held in registers: C = 6 as 4 + 2 lanes, C = 9 as 4 + 4 + 1 (GCC/Clang vector
+// extensions: AVX2 registers in the AVX2 build, pairs of SSE2 registers in the scalar one). Operations update in
+// place and take references, so no vector type crosses a function boundary by value (the scalar build's ABI).
+#if defined(__GNUC__)
+#define ATTSLAM_BA_VECTOR_COLUMNS 1
+typedef double V4 __attribute__((vector_size(32)));
+typedef double V2 __attribute__((vector_size(16)));
+template <int kC>
+struct Col;
+template <>
+struct Col<6> {
+  V4 a;
+  V2 b;
+  void Load(const double* p) {
+    __builtin_memcpy(&a, p, sizeof(a));
+    __builtin_memcpy(&b, p + 4, sizeof(b));
+  }
+  void Store(double* p) const {
+    __builtin_memcpy(p, &a, sizeof(a));
+    __builtin_memcpy(p + 4, &b, sizeof(b));
+  }
+  void Set(const Col& x, double s, const Col& y, double t) {  // this = s x + t y
+    a = x.a * s + y.a * t;
+    b = x.b * s + y.b * t;
+  }
+  void Add(const Col& x, double s, const Col& y, double t) {  // this += s x + t y
+    a += x.a * s + y.a * t;
+    b += x.b * s + y.b * t;
+  }
+};
+template <>
+struct Col<9> {
+  V4 a, b;
+  double c;
+  void Load(const double* p) {
+    __builtin_memcpy(&a, p, sizeof(a));
+    __builtin_memcpy(&b, p + 4, sizeof(b));
+    c = p[8];
+  }
+  void Store(double* p) const {
+    __builtin_memcpy(p, &a, sizeof(a));
+    __builtin_memcpy(p + 4, &b, sizeof(b));
+    p[8] = c;
+  }
+  void Set(const Col& x, double s, const Col& y, double t) {
+    a = x.a * s + y.a * t;
+    b = x.b * s + y.b * t;
+    c = x.c * s + y.c * t;
+  }
+  void Add(const Col& x, double s, const Col& y, double t) {
+    a += x.a * s + y.a * t;
+    b += x.b * s + y.b * t;
+    c += x.c * s + y.c * t;
+  }
+};
+#endif
+
+// S(:, j) += x0 y0[j] + x1 y1[j] for j < C: the rank-2 update every block term reduces to (S column-major, ld).
+template <int kC>
+inline void RankTwoUpdate(int C, const double* __restrict x0, const double* __restrict x1, const double* __restrict y0,
+                          const double* __restrict y1, double* __restrict S, std::int64_t ld) {
+#if defined(ATTSLAM_BA_VECTOR_COLUMNS)
+  if constexpr (kC == 6 || kC == 9) {
+    Col<kC> a0, a1, col;
+    a0.Load(x0);
+    a1.Load(x1);
+    for (int j = 0; j < kC; ++j) {
+      col.Load(S + j * ld);
+      col.Add(a0, y0[j], a1, y1[j]);
+      col.Store(S + j * ld);
+    }
+    return;
+  }
+#endif
+  for (int j = 0; j < C; ++j) {
+    double* col = S + j * ld;
+    const double s0 = y0[j], s1 = y1[j];
+    for (int i = 0; i < C; ++i) col[i] += x0[i] * s0 + x1[i] * s1;
+  }
+}
+
+// The same on the upper triangle only (rows <= column), for diagonal blocks: for C = 6 the first four columns
+// need only their 4-lane part, for C = 9 the first four their first and the next four their first two parts.
+template <int kC>
+inline void RankTwoUpdateUpper(int C, const double* __restrict x0, const double* __restrict x1,
+                               const double* __restrict y0, const double* __restrict y1, double* __restrict S,
+                               std::int64_t ld) {
+#if defined(ATTSLAM_BA_VECTOR_COLUMNS)
+  if constexpr (kC == 6) {
+    V4 a0, a1, c4;
+    __builtin_memcpy(&a0, x0, sizeof(a0));
+    __builtin_memcpy(&a1, x1, sizeof(a1));
+    for (int j = 0; j < 4; ++j) {
+      double* col = S + j * ld;
+      __builtin_memcpy(&c4, col, sizeof(c4));
+      c4 += a0 * y0[j] + a1 * y1[j];
+      __builtin_memcpy(col, &c4, sizeof(c4));
+    }
+    Col<6> b0, b1, col;
+    b0.Load(x0);
+    b1.Load(x1);
+    for (int j = 4; j < 6; ++j) {
+      col.Load(S + j * ld);
+      col.Add(b0, y0[j], b1, y1[j]);
+      col.Store(S + j * ld);
+    }
+    return;
+  } else if constexpr (kC == 9) {
+    V4 a0, a1, b0, b1, c4, d4;
+    __builtin_memcpy(&a0, x0, sizeof(a0));
+    __builtin_memcpy(&a1, x1, sizeof(a1));
+    __builtin_memcpy(&b0, x0 + 4, sizeof(b0));
+    __builtin_memcpy(&b1, x1 + 4, sizeof(b1));
+    for (int j = 0; j < 8; ++j) {
+      double* col = S + j * ld;
+      __builtin_memcpy(&c4, col, sizeof(c4));
+      c4 += a0 * y0[j] + a1 * y1[j];
+      __builtin_memcpy(col, &c4, sizeof(c4));
+      if (j < 4) continue;
+      __builtin_memcpy(&d4, col + 4, sizeof(d4));
+      d4 += b0 * y0[j] + b1 * y1[j];
+      __builtin_memcpy(col + 4, &d4, sizeof(d4));
+    }
+    Col<9> e0, e1, col;
+    e0.Load(x0);
+    e1.Load(x1);
+    col.Load(S + 8 * ld);
+    col.Add(e0, y0[8], e1, y1[8]);
+    col.Store(S + 8 * ld);
+    return;
+  }
+#endif
+  for (int j = 0; j < C; ++j) {
+    double* col = S + j * ld;
+    const double s0 = y0[j], s1 = y1[j];
+    for (int i = 0; i <= j; ++i) col[i] += x0[i] * s0 + x1[i] * s1;
+  }
+}
+
+// t0 = s00 x0 + s01 x1, t1 = s10 x0 + s11 x1 (C-vectors).
+template <int kC>
+inline void TwoCombinations(int C, const double* __restrict x0, const double* __restrict x1, double s00, double s01,
+                            double s10, double s11, double* __restrict t0, double* __restrict t1) {
+#if defined(ATTSLAM_BA_VECTOR_COLUMNS)
+  if constexpr (kC == 6 || kC == 9) {
+    Col<kC> a0, a1, r;
+    a0.Load(x0);
+    a1.Load(x1);
+    r.Set(a0, s00, a1, s01);
+    r.Store(t0);
+    r.Set(a0, s10, a1, s11);
+    r.Store(t1);
+    return;
+  }
+#endif
+  for (int c = 0; c < C; ++c) {
+    t0[c] = s00 * x0[c] + s01 * x1[c];
+    t1[c] = s10 * x0[c] + s11 * x1[c];
+  }
+}
+
+// Diagonal block of camera a: S += J' M J with M = [m00 m01; m01 m11] symmetric, upper triangle only (all the
+// solvers read). Also gc += J' r, wq += J' p, u_diag += squared column norms of J.
+template <int kC>
+inline void DiagonalTerms(int C, const double* __restrict J0, const double* __restrict J1, double m00, double m01,
+                          double m11, const double* __restrict r, double p0, double p1, double* __restrict S,
+                          std::int64_t ld, double* __restrict gc, double* __restrict wq, double* __restrict ud) {
+  constexpr int kN = kC > 0 ? kC : kMaxDynamicCameraDim;
+  double T0[kN], T1[kN];
+  TwoCombinations<kC>(C, J0, J1, m00, m01, m01, m11, T0, T1);
+  RankTwoUpdateUpper<kC>(C, J0, J1, T0, T1, S, ld);
+#if defined(ATTSLAM_BA_VECTOR_COLUMNS)
+  if constexpr (kC == 6 || kC == 9) {
+    Col<kC> j0, j1, acc;
+    j0.Load(J0);
+    j1.Load(J1);
+    acc.Load(gc);
+    acc.Add(j0, r[0], j1, r[1]);
+    acc.Store(gc);
+    acc.Load(wq);
+    acc.Add(j0, p0, j1, p1);
+    acc.Store(wq);
+    for (int c = 0; c < kC; ++c) ud[c] += J0[c] * J0[c] + J1[c] * J1[c];
+    return;
+  }
+#endif
+  for (int c = 0; c < C; ++c) {
+    gc[c] += J0[c] * r[0] + J1[c] * r[1];
+    wq[c] += J0[c] * p0 + J1[c] * p1;
+    ud[c] += J0[c] * J0[c] + J1[c] * J1[c];
+  }
+}
+
+// Off-diagonal block (a, b), a before b: S -= Ja' M Jb with M = [m00 m01; m10 m11]. When both observations are in
+// the same camera the block is that camera's diagonal one and receives X + X', X = Ja' M Jb.
+template <int kC>
+inline void PairTerms(int C, const double* __restrict Ja0, const double* __restrict Ja1, const double* __restrict Jb0,
+                      const double* __restrict Jb1, double m00, double m01, double m10, double m11,
+                      double* __restrict S, std::int64_t ld, bool same_camera) {
+  constexpr int kN = kC > 0 ? kC : kMaxDynamicCameraDim;
+  double T0[kN], T1[kN];  // -M Jb
+  TwoCombinations<kC>(C, Jb0, Jb1, -m00, -m01, -m10, -m11, T0, T1);
+  if (!same_camera) {
+    RankTwoUpdate<kC>(C, Ja0, Ja1, T0, T1, S, ld);
+    return;
+  }
+  RankTwoUpdateUpper<kC>(C, Ja0, Ja1, T0, T1, S, ld);  // X + X' on the upper triangle
+  RankTwoUpdateUpper<kC>(C, T0, T1, Ja0, Ja1, S, ld);
+}
+
+template <int kC>
+int EliminatePoints(const SchurInput& in, int begin, int end, const SchurOutput& out) {
+  const int C = kC > 0 ? kC : in.cam_dim;
+  const std::int64_t ld = in.ld;
+  auto diag_offset = [&](int blk) {
+    return in.dense ? static_cast<std::int64_t>(blk) * C * ld + static_cast<std::int64_t>(blk) * C
+                    : in.diag_offset[blk];
+  };
+  int bad = -1;
+  for (int j = begin; j < end; ++j) {
+    const char role = in.point_role[j];
+    if (role == kPointSkip) continue;
+    const int ob = in.point_begin[j], oe = in.point_begin[j + 1];
+    if (role == kPointFixed) {
+      for (int k = ob; k < oe; ++k) {
+        const int blk = in.obs_block[k];
+        if (blk < 0) continue;
+        const double* J0 = in.jc + static_cast<std::int64_t>(2 * C) * k;
+        DiagonalTerms<kC>(C, J0, J0 + C, 1.0, 0.0, 1.0, in.r + 2 * k, 0.0, 0.0, out.values + diag_offset(blk), ld,
+                          out.gc + blk * C, out.wq + blk * C, out.u_diag + blk * C);
+      }
+      continue;
+    }
+    // V + D and its inverse.
+    double V[9];
+    for (int i = 0; i < 9; ++i) V[i] = in.v[9 * j + i];
+    double* d = out.dpd + 3 * j;
+    for (int i = 0; i < 3; ++i) {
+      d[i] = Clamp(V[4 * i], in.min_diagonal, in.max_diagonal) * in.inv_radius;
+      V[4 * i] += d[i];
+    }
+    double* Vi = out.vinv + 9 * j;
+    if (!InverseSpd3(V, Vi)) {
+      bad = j;
+      for (int i = 0; i < 9; ++i) Vi[i] = 0.0;
+      continue;
+    }
+    const double* g = in.gp + 3 * j;
+    const double q[3] = {Vi[0] * g[0] + Vi[1] * g[1] + Vi[2] * g[2], Vi[3] * g[0] + Vi[4] * g[1] + Vi[5] * g[2],
+                         Vi[6] * g[0] + Vi[7] * g[1] + Vi[8] * g[2]};
+    int m = 0;
+    for (int k = ob; k < oe; ++k) {
+      const int blk = in.obs_block[k];
+      if (blk < 0) continue;
+      const double* P = in.jp + 6 * k;  // rows P0 = P[0..2], P1 = P[3..5]
+      double* G = out.scratch + 6 * m;  // G = P V^-1, rows G0 = G[0..2], G1 = G[3..5]
+      for (int c = 0; c < 3; ++c) {
+        G[c] = P[0] * Vi[c] + P[1] * Vi[3 + c] + P[2] * Vi[6 + c];
+        G[3 + c] = P[3] * Vi[c] + P[4] * Vi[3 + c] + P[5] * Vi[6 + c];
+      }
+      const double m00 = 1.0 - (G[0] * P[0] + G[1] * P[1] + G[2] * P[2]);
+      const double m01 = -(G[0] * P[3] + G[1] * P[4] + G[2] * P[5]);
+      const double m11 = 1.0 - (G[3] * P[3] + G[4] * P[4] + G[5] * P[5]);
+      const double p0 = P[0] * q[0] + P[1] * q[1] + P[2] * q[2];
+      const double p1 = P[3] * q[0] + P[4] * q[1] + P[5] * q[2];
+      const double* J0 = in.jc + static_cast<std::int64_t>(2 * C) * k;
+      DiagonalTerms<kC>(C, J0, J0 + C, m00, m01, m11, in.r + 2 * k, p0, p1, out.values + diag_offset(blk), ld,
+                        out.gc + blk * C, out.wq + blk * C, out.u_diag + blk * C);
+      out.scratch_index[2 * m] = k;
+      out.scratch_index[2 * m + 1] = blk;
+      ++m;
+    }
+    std::int64_t pair = in.dense ? 0 : in.pair_begin[j];
+    for (int a = 0; a < m; ++a) {
+      const int ka = out.scratch_index[2 * a], ba = out.scratch_index[2 * a + 1];
+      const double* Ga = out.scratch + 6 * a;
+      const double* Ja0 = in.jc + static_cast<std::int64_t>(2 * C) * ka;
+      for (int b = a + 1; b < m; ++b) {
+        const int kb = out.scratch_index[2 * b], bb = out.scratch_index[2 * b + 1];
+        const double* Pb = in.jp + 6 * kb;
+        const double m00 = Ga[0] * Pb[0] + Ga[1] * Pb[1] + Ga[2] * Pb[2];
+        const double m01 = Ga[0] * Pb[3] + Ga[1] * Pb[4] + Ga[2] * Pb[5];
+        const double m10 = Ga[3] * Pb[0] + Ga[4] * Pb[1] + Ga[5] * Pb[2];
+        const double m11 = Ga[3] * Pb[3] + Ga[4] * Pb[4] + Ga[5] * Pb[5];
+        const std::int64_t off = in.dense ? static_cast<std::int64_t>(bb) * C * ld + static_cast<std::int64_t>(ba) * C
+                                          : in.pair_offset[pair++];
+        const double* Jb0 = in.jc + static_cast<std::int64_t>(2 * C) * kb;
+        PairTerms<kC>(C, Ja0, Ja0 + C, Jb0, Jb0 + C, m00, m01, m10, m11, out.values + off, ld, ba == bb);
+      }
+    }
+  }
+  return bad;
+}
