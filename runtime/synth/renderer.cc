@@ -87,26 +87,61 @@ Result<Renderer> Renderer::Create(const Camera& camera, const PhotometricOptions
       r.vignette_.at<float>(y, x) = static_cast<float>(1.0 - options.vignetting * rr);
     }
   }
+  r.tiles_x_ = (r.width_ + kTile - 1) / kTile;
+  r.tiles_y_ = (r.height_ + kTile - 1) / kTile;
+  r.tile_corners_.resize(static_cast<std::size_t>(r.tiles_x_ * r.tiles_y_));
+  r.tile_cullable_.assign(r.tile_corners_.size(), 1);
+  for (int ty = 0; ty < r.tiles_y_; ++ty) {
+    for (int tx = 0; tx < r.tiles_x_; ++tx) {
+      const double x0 = tx * kTile - 2.0, y0 = ty * kTile - 2.0;
+      const double x1 = std::min(tx * kTile + kTile - 1, r.width_ - 1) + 2.0;
+      const double y1 = std::min(ty * kTile + kTile - 1, r.height_ - 1) + 2.0;
+      const Eigen::Vector2d corners[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+      const std::size_t t = static_cast<std::size_t>(ty * r.tiles_x_ + tx);
+      for (int c = 0; c < 4; ++c) {
+        Eigen::Vector3d b;
+        if (camera.Unproject(corners[c], &b) != UnprojectStatus::kOk || b.z() <= 0.05) {
+          r.tile_cullable_[t] = 0;
+          break;
+        }
+        r.tile_corners_[t][static_cast<std::size_t>(c)] = b.cast<float>();
+      }
+    }
+  }
   return r;
 }
 
 void Renderer::Accumulate(const Scene& scene, const SE3d& T_w_c, float weight, cv::Mat* acc) const {
   const Eigen::Matrix3f R_w_c = T_w_c.rotation().cast<float>();
   const Eigen::Vector3f o = scene.ToLocal(T_w_c.translation());
-  tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), [&](const tbb::blocked_range<int>& rows) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_y_), [&](const tbb::blocked_range<int>& tile_rows) {
     Hit hit;
-    for (int y = rows.begin(); y < rows.end(); ++y) {
-      float* out = acc->ptr<float>(y);
-      for (int x = 0; x < width_; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
-        const Eigen::Vector3f& b = bearings_[i];
-        if (b.squaredNorm() == 0.0f || !scene.Intersect(o, R_w_c * b, &hit)) continue;
-        // Isotropic filtering of an anisotropic footprint: the pixel covers t a along one surface axis and
-        // t a / cos along the other; their geometric mean neither aliases much nor blurs grazing floors away.
-        const float footprint_texels =
-            hit.t * pixel_angle_[i] / std::sqrt(std::max(hit.cos_incidence, 0.05f)) * hit.texels_per_m;
-        const float lod = FastLog2(std::max(footprint_texels, 1e-6f)) + kLodBias;
-        out[x] += weight * hit.gain * scene.texture(hit.texture).Sample(hit.u, hit.v, lod);
+    Scene::Candidates candidates;
+    for (int ty = tile_rows.begin(); ty < tile_rows.end(); ++ty) {
+      for (int tx = 0; tx < tiles_x_; ++tx) {
+        const std::size_t t = static_cast<std::size_t>(ty * tiles_x_ + tx);
+        if (tile_cullable_[t]) {
+          Eigen::Vector3f corners[4];
+          for (int c = 0; c < 4; ++c) corners[c] = R_w_c * tile_corners_[t][static_cast<std::size_t>(c)];
+          scene.Cull(o, corners, &candidates);
+        } else {
+          scene.AllCandidates(&candidates);
+        }
+        const int y_end = std::min((ty + 1) * kTile, height_), x_end = std::min((tx + 1) * kTile, width_);
+        for (int y = ty * kTile; y < y_end; ++y) {
+          float* out = acc->ptr<float>(y);
+          for (int x = tx * kTile; x < x_end; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
+            const Eigen::Vector3f& b = bearings_[i];
+            if (b.squaredNorm() == 0.0f || !scene.Intersect(o, R_w_c * b, candidates, &hit)) continue;
+            // Isotropic filtering of an anisotropic footprint: the pixel covers t a along one surface axis and
+            // t a / cos along the other; their geometric mean neither aliases much nor blurs grazing floors away.
+            const float footprint_texels =
+                hit.t * pixel_angle_[i] / std::sqrt(std::max(hit.cos_incidence, 0.05f)) * hit.texels_per_m;
+            const float lod = FastLog2(std::max(footprint_texels, 1e-6f)) + kLodBias;
+            out[x] += weight * hit.gain * scene.texture(hit.texture).Sample(hit.u, hit.v, lod);
+          }
+        }
       }
     }
   });

@@ -10,6 +10,7 @@
 // whatever the thread count.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -56,6 +57,13 @@ class Renderer {
   PhotometricOptions options_;
   std::vector<Eigen::Vector3f> bearings_;  // unit rays in the camera frame, row-major; zero where invalid
   std::vector<float> pixel_angle_;         // angular size of each pixel (radians)
+  // Per 16 x 16 tile, the bearings of its corners pushed 2 px outwards (so the straight-sided pyramid through
+  // them contains the tile's slightly curved rays), in order TL, TR, BR, BL; `tile_cullable_` is false where a
+  // corner has no ray, and the tile then tests every object.
+  static constexpr int kTile = 16;
+  int tiles_x_ = 0, tiles_y_ = 0;
+  std::vector<std::array<Eigen::Vector3f, 4>> tile_corners_;
+  std::vector<char> tile_cullable_;
   cv::Mat vignette_;                       // CV_32F gain per pixel
   cv::Mat accumulator_;                    // CV_32F radiance of the current frame, reused across frames
 };

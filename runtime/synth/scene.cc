@@ -204,7 +204,63 @@ Status Scene::CheckClearance(const std::vector<Eigen::Vector3d>& camera_position
   return Status::Ok();
 }
 
-bool Scene::Intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, Hit* hit) const {
+void Scene::AllCandidates(Candidates* out) const {
+  out->boxes.resize(boxes_local_.size());
+  out->pillars.resize(pillars_local_.size());
+  out->targets.resize(targets_local_.size());
+  for (std::size_t i = 0; i < boxes_local_.size(); ++i) out->boxes[i] = static_cast<int>(i);
+  for (std::size_t i = 0; i < pillars_local_.size(); ++i) out->pillars[i] = static_cast<int>(i);
+  for (std::size_t i = 0; i < targets_local_.size(); ++i) out->targets[i] = static_cast<int>(i);
+}
+
+void Scene::Cull(const Eigen::Vector3f& o, const Eigen::Vector3f corners[4], Candidates* out) const {
+  // Side planes through the apex, normals pointing into the pyramid. An object is outside a plane when its
+  // support (the largest n . (x - o) over the object) is negative; it is kept unless outside some plane.
+  Eigen::Vector3f n[4];
+  const Eigen::Vector3f mid = corners[0] + corners[1] + corners[2] + corners[3];
+  for (int i = 0; i < 4; ++i) {
+    n[i] = corners[i].cross(corners[(i + 1) % 4]);
+    if (n[i].dot(mid) < 0) n[i] = -n[i];
+  }
+  auto keep = [&](auto support) {
+    for (const Eigen::Vector3f& ni : n) {
+      if (support(ni) < 0) return false;
+    }
+    return true;
+  };
+  out->boxes.clear();
+  out->pillars.clear();
+  out->targets.clear();
+  for (std::size_t i = 0; i < boxes_local_.size(); ++i) {
+    const LocalBox& b = boxes_local_[i];
+    const Eigen::Vector3f c = 0.5f * (b.min + b.max) - o, h = 0.5f * (b.max - b.min);
+    if (keep([&](const Eigen::Vector3f& ni) { return ni.dot(c) + ni.cwiseAbs().dot(h); })) {
+      out->boxes.push_back(static_cast<int>(i));
+    }
+  }
+  for (std::size_t i = 0; i < pillars_local_.size(); ++i) {
+    const LocalPillar& p = pillars_local_[i];
+    const Eigen::Vector3f c = Eigen::Vector3f(p.cx, p.cy, 0.5f * (p.z0 + p.z1)) - o;
+    const float half_h = 0.5f * (p.z1 - p.z0);
+    if (keep([&](const Eigen::Vector3f& ni) {
+          return ni.dot(c) + p.r * std::hypot(ni.x(), ni.y()) + std::abs(ni.z()) * half_h;
+        })) {
+      out->pillars.push_back(static_cast<int>(i));
+    }
+  }
+  for (std::size_t i = 0; i < targets_local_.size(); ++i) {
+    const LocalTarget& g = targets_local_[i];
+    const Eigen::Vector3f c = g.origin + 0.5f * (g.su * g.u + g.sv * g.v) - o;
+    if (keep([&](const Eigen::Vector3f& ni) {
+          return ni.dot(c) + 0.5f * (g.su * std::abs(ni.dot(g.u)) + g.sv * std::abs(ni.dot(g.v)));
+        })) {
+      out->targets.push_back(static_cast<int>(i));
+    }
+  }
+}
+
+bool Scene::Intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Candidates& candidates,
+                      Hit* hit) const {
   const Eigen::Vector3f inv(1.0f / d.x(), 1.0f / d.y(), 1.0f / d.z());
   float best = kInf;
   int best_axis = -1;  // face normal axis for boxes; 3 = pillar; 4 = target
@@ -233,7 +289,8 @@ bool Scene::Intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, Hit* h
     }
   }
   // Boxes, from outside: slab entry.
-  for (const LocalBox& b : boxes_local_) {
+  for (const int bi : candidates.boxes) {
+    const LocalBox& b = boxes_local_[static_cast<std::size_t>(bi)];
     float t_near = -kInf, t_far = kInf;
     int axis = 0;
     for (int a = 0; a < 3; ++a) {
@@ -254,7 +311,8 @@ bool Scene::Intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, Hit* h
     }
   }
   // Pillars: |(o + t d).xy - c| = r, entering root.
-  for (const LocalPillar& c : pillars_local_) {
+  for (const int pi : candidates.pillars) {
+    const LocalPillar& c = pillars_local_[static_cast<std::size_t>(pi)];
     const float ox = o.x() - c.cx, oy = o.y() - c.cy;
     const float a = d.x() * d.x() + d.y() * d.y();
     if (a < 1e-12f) continue;
@@ -275,7 +333,8 @@ bool Scene::Intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, Hit* h
     tv = z;
   }
   // Targets: plane hit inside the rectangle.
-  for (const LocalTarget& g : targets_local_) {
+  for (const int ti : candidates.targets) {
+    const LocalTarget& g = targets_local_[static_cast<std::size_t>(ti)];
     const float denom = g.n.dot(d);
     if (std::abs(denom) < 1e-6f) continue;
     const float t = g.n.dot(g.origin - o) / denom;

@@ -83,8 +83,20 @@ class Scene {
   // an error naming the index and the object. What BuildRoom guarantees, and what a user layout must satisfy.
   Status CheckClearance(const std::vector<Eigen::Vector3d>& camera_positions, double clearance) const;
 
-  // Nearest surface along the ray o + t d (d unit), t > 0. Every ray from inside the room hits something.
-  bool Intersect(const Eigen::Vector3f& origin_local, const Eigen::Vector3f& dir, Hit* hit) const;
+  // The obstacles and targets a bundle of rays can hit: those not entirely outside the pyramid with apex `origin`
+  // and edge directions corners[0..3] (in order around the pyramid). The renderer culls per 16 x 16 pixel tile,
+  // so each pixel tests a handful of objects instead of all of them.
+  struct Candidates {
+    std::vector<int> boxes, pillars, targets;
+  };
+  void Cull(const Eigen::Vector3f& origin_local, const Eigen::Vector3f corners[4], Candidates* out) const;
+  // Every object (no culling).
+  void AllCandidates(Candidates* out) const;
+
+  // Nearest surface along the ray o + t d (d unit), t > 0, among the room and `candidates`. Every ray from inside
+  // the room hits something.
+  bool Intersect(const Eigen::Vector3f& origin_local, const Eigen::Vector3f& dir, const Candidates& candidates,
+                 Hit* hit) const;
 
   // World -> the float frame that Intersect works in.
   Eigen::Vector3f ToLocal(const Eigen::Vector3d& p_w) const { return (p_w - center_).cast<float>(); }
