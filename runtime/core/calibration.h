@@ -32,4 +32,8 @@ struct CameraCalibration {
   Status Validate() const;
 };
 
+// EuRoC MAV cam0 (VI-Sensor MT9M034, ../shared/data/euroc_gt/cam0_sensor.yaml): 752x480 at 20 Hz,
+// radial-tangential, and its real T_BS. The default camera of `attslam synth` and of the tests.
+CameraCalibration EurocCam0Calibration();
+
 }  // namespace attslam

@@ -20,26 +20,6 @@ constexpr TimestampNs kMaxInterpolationGapNs = kNsPerS / 2;
 
 }  // namespace
 
-CameraCalibration EurocCam0Calibration() {
-  CameraCalibration c;
-  c.model = CameraModelType::kPinholeRadtan;
-  c.width = 752;
-  c.height = 480;
-  c.fx = 458.654;
-  c.fy = 457.296;
-  c.cx = 367.215;
-  c.cy = 248.375;
-  c.distortion = {-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05};
-  c.rate_hz = 20.0;
-  Eigen::Matrix4d T_BS;
-  T_BS << 0.0148655429818, -0.999880929698, 0.00414029679422, -0.0216401454975,  //
-      0.999557249008, 0.0149672133247, 0.025715529948, -0.064676986768,         //
-      -0.0257744366974, 0.00375618835797, 0.999660727178, 0.00981073058949,     //
-      0.0, 0.0, 0.0, 1.0;
-  c.T_b_c = SE3d::FromMatrix(T_BS);
-  return c;
-}
-
 Status SynthOptions::Validate() const {
   if (out.empty()) return Status::InvalidArgument("--out: must name a folder");
   if (!(noise_sigma >= 0 && noise_sigma < 64)) return Status::InvalidArgument("--noise: must be in [0, 64)");

@@ -20,9 +20,6 @@
 
 namespace attslam::synth {
 
-// EuRoC MAV cam0 (VI-Sensor MT9M034): 752x480, 20 Hz, radial-tangential, the real T_BS. The default camera.
-CameraCalibration EurocCam0Calibration();
-
 struct SynthOptions {
   std::optional<std::filesystem::path> trajectory;  // TUM, body frame; the built-in flight when absent
   std::optional<std::filesystem::path> sensor;      // EuRoC sensor.yaml; EurocCam0Calibration() when absent

@@ -12,21 +12,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// EuRoC MAV cam0 (../shared/data/euroc_gt/cam0_sensor.yaml).
-CameraCalibration EurocCam0() {
-  CameraCalibration c;
-  c.model = CameraModelType::kPinholeRadtan;
-  c.width = 752;
-  c.height = 480;
-  c.fx = 458.654;
-  c.fy = 457.296;
-  c.cx = 367.215;
-  c.cy = 248.375;
-  c.distortion = {-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05};
-  c.rate_hz = 20;
-  return c;
-}
-
 // TUM-VI-like cam0, 512x512 equidistant; its corners lie beyond 90 degrees from the axis.
 CameraCalibration TumViCam0() {
   CameraCalibration c;
@@ -89,7 +74,9 @@ double MaxAbs(const Eigen::MatrixXd& m) {
 
 class CameraModels : public ::testing::TestWithParam<CameraModelType> {
  protected:
-  CameraCalibration Calib() const { return GetParam() == CameraModelType::kPinholeRadtan ? EurocCam0() : TumViCam0(); }
+  CameraCalibration Calib() const {
+    return GetParam() == CameraModelType::kPinholeRadtan ? EurocCam0Calibration() : TumViCam0();
+  }
 };
 
 TEST_P(CameraModels, UnprojectProjectRoundTripOverWholeImage) {
@@ -255,7 +242,7 @@ cv::Mat CvD(const CameraCalibration& c) {
 }
 
 TEST(CameraOpenCv, RadtanProjectMatchesProjectPoints) {
-  const CameraCalibration calib = EurocCam0();
+  const CameraCalibration calib = EurocCam0Calibration();
   const Camera cam = Make(calib);
   std::vector<cv::Point3d> obj;
   for (const Eigen::Vector3d& p : TestPoints(cam)) obj.emplace_back(p.x(), p.y(), p.z());
@@ -300,7 +287,7 @@ TEST(CameraOpenCv, EquidistantProjectMatchesFisheyeProjectPoints) {
 }
 
 TEST(CameraOpenCv, RadtanUndistortMatchesUndistortPoints) {
-  const CameraCalibration calib = EurocCam0();
+  const CameraCalibration calib = EurocCam0Calibration();
   const Camera cam = Make(calib);
   const std::vector<Eigen::Vector2d> px = DenseGrid(cam);
   std::vector<cv::Point2d> src, dst;
@@ -352,7 +339,7 @@ TEST(CameraOpenCv, EquidistantUndistortMatchesFisheyeUndistortPoints) {
 // ------------------------------------------------------------------------------------- domain and failures
 
 TEST(Camera, CreateRejectsInvalidCalibration) {
-  CameraCalibration c = EurocCam0();
+  CameraCalibration c = EurocCam0Calibration();
   c.fx = -1;
   const Result<Camera> cam = Camera::Create(c);
   ASSERT_FALSE(cam.ok());
@@ -361,7 +348,7 @@ TEST(Camera, CreateRejectsInvalidCalibration) {
 }
 
 TEST(Camera, RadtanDomain) {
-  const Camera euroc = Make(EurocCam0());
+  const Camera euroc = Make(EurocCam0Calibration());
   EXPECT_TRUE(std::isinf(euroc.max_r2()));  // 1 - 0.85 u + 0.37 u^2 has no real root
   Eigen::Vector2d px;
   EXPECT_FALSE(euroc.Project(Eigen::Vector3d(0.1, 0.2, -1.0), &px));
@@ -369,7 +356,7 @@ TEST(Camera, RadtanDomain) {
   EXPECT_FALSE(euroc.Project(Eigen::Vector3d(1.0, 0.0, 1e-310), &px));  // r^2 overflows
 
   // Barrel distortion with k2 = 0: the radial map r (1 + k1 r^2) turns back at r^2 = -1 / (3 k1).
-  CameraCalibration c = EurocCam0();
+  CameraCalibration c = EurocCam0Calibration();
   c.distortion = {-0.5, 0.0, 0.0, 0.0};
   const Camera barrel = Make(c);
   EXPECT_NEAR(barrel.max_r2(), 2.0 / 3.0, 1e-15);
@@ -414,7 +401,7 @@ TEST(Camera, EquidistantDomain) {
 }
 
 TEST(Camera, Accessors) {
-  const Camera cam = Make(EurocCam0());
+  const Camera cam = Make(EurocCam0Calibration());
   EXPECT_EQ(cam.width(), 752);
   EXPECT_EQ(cam.height(), 480);
   EXPECT_EQ(cam.model(), CameraModelType::kPinholeRadtan);
