@@ -1,5 +1,5 @@
 # Warnings for our own targets, and the per-ISA flags that SIMD source files carry themselves.
-# There is no -march=native anywhere: each ISA file gets its own flags and is picked at run time, so one x86-64
+# No flag tunes the build for the host CPU: each ISA file gets its own flags and is picked at run time, so one x86-64
 # binary runs on any x86-64 and the ARM build cross-compiles.
 add_library(attslam_warnings INTERFACE)
 target_compile_options(attslam_warnings INTERFACE
