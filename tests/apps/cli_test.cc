@@ -100,13 +100,13 @@ fs::path TempDir(const std::string& name) {
 TEST(AttslamBinary, HelpVersionAndUnknownCommands) {
   CliRun help = RunAttslam("--help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* cmd : {"info", "eval", "synth"}) EXPECT_NE(help.out.find(cmd), std::string::npos) << cmd;
+  for (const char* cmd : {"info", "eval", "synth", "orb", "ba"}) EXPECT_NE(help.out.find(cmd), std::string::npos) << cmd;
   EXPECT_EQ(RunAttslam("--version").exit_code, 0);
   CliRun unknown = RunAttslam("frobnicate");
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.out.find("unknown command 'frobnicate'"), std::string::npos);
   EXPECT_EQ(RunAttslam("").exit_code, 2);
-  for (const char* cmd : {"info", "eval", "synth"}) {
+  for (const char* cmd : {"info", "eval", "synth", "orb", "ba"}) {
     CliRun h = RunAttslam(std::string(cmd) + " --help");
     EXPECT_EQ(h.exit_code, 0) << cmd;
     EXPECT_NE(h.out.find("usage: attslam " + std::string(cmd)), std::string::npos) << h.out;
