@@ -104,8 +104,9 @@ void OrientStage(const OrbKernels& k, OrbLevel* L) {
     const double norm = std::sqrt(static_cast<double>(m10) * m10 + static_cast<double>(m01) * m01);
     std::int32_t cq = 1 << kRotationShift, sq = 0;  // a flat patch (no centroid direction) is not rotated
     if (norm > 0.0) {
-      cq = static_cast<std::int32_t>(std::lround(m10 * (1 << kRotationShift) / norm));
-      sq = static_cast<std::int32_t>(std::lround(m01 * (1 << kRotationShift) / norm));
+      // In double: m10 * 2^14 overflows int32 once |m10| > 131071, which high-contrast patches reach.
+      cq = static_cast<std::int32_t>(std::lround(static_cast<double>(m10) * (1 << kRotationShift) / norm));
+      sq = static_cast<std::int32_t>(std::lround(static_cast<double>(m01) * (1 << kRotationShift) / norm));
     }
     L->jobs[i] = {c.x, c.y, cq, sq};
     Keypoint& kp = L->keypoints[i];

@@ -19,8 +19,8 @@
 #include "kernels/orb/hamming.h"
 #include "tests/kernels/orb/orb_test_images.h"
 
-// Counts heap allocations of this test binary, to check that a warmed-up extractor does not allocate. The default
-// operator delete frees with std::free, which matches the std::malloc here.
+// Counts heap allocations of this test binary, to check that a warmed-up extractor does not allocate. The matching
+// deletes are replaced too: the default ones pair with the default new, and ASan reports malloc/delete mismatches.
 namespace {
 std::atomic<long long> g_allocations{0};
 }  // namespace
@@ -29,6 +29,8 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
   throw std::bad_alloc();
 }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace attslam::kernels::orb {
 namespace {
