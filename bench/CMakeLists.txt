@@ -8,7 +8,7 @@ endfunction()
 attslam_add_benchmark(hamming_benchmark hamming_benchmark.cc)
 
 # Per-kernel benchmark folders.
-foreach(dir orb ba cnn synth e2e)
+foreach(dir orb ba cnn synth slam e2e)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

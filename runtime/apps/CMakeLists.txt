@@ -7,6 +7,7 @@ add_library(attslam_cli STATIC
   cmd_eval.cc
   cmd_orb.cc
   cmd_ba.cc
+  cmd_run.cc
 )
 target_link_libraries(attslam_cli PUBLIC attslam::runtime PRIVATE nlohmann_json::nlohmann_json attslam_warnings)
 target_compile_definitions(attslam_cli PRIVATE

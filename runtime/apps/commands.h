@@ -20,4 +20,7 @@ int RunOrb(const ArgList& args);
 CommandSpec BaCommandSpec();
 int RunBa(const ArgList& args);
 
+CommandSpec RunCommandSpec();
+int RunRun(const ArgList& args);
+
 }  // namespace attslam::cli

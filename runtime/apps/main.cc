@@ -21,6 +21,7 @@ std::vector<Command> AllCommands() {
       {&SynthCommandSpec, &RunSynth},
       {&OrbCommandSpec, &RunOrb},
       {&BaCommandSpec, &RunBa},
+      {&RunCommandSpec, &RunRun},
   };
 }
 

@@ -1,0 +1,165 @@
+// `attslam run`: monocular SLAM over a sequence folder (runtime/slam/run.h), or over the built-in synthetic
+// sequence when no folder is given.
+#include <pthread.h>
+#include <signal.h>
+
+#include <atomic>
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+#include "runtime/apps/cli.h"
+#include "runtime/apps/commands.h"
+#include "runtime/slam/run.h"
+#include "runtime/synth/synthesize.h"
+
+namespace attslam::cli {
+
+namespace {
+
+// Ctrl-C without a global: SIGINT and SIGTERM are blocked in this thread (and so in every thread started after
+// it, the mapping stage included) and a watcher thread takes them with sigwait, then raises the run's stop flag.
+// The destructor wakes the watcher with SIGUSR1, which it also waits for.
+class StopOnSignal {
+ public:
+  StopOnSignal() {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    sigaddset(&set_, SIGUSR1);
+    pthread_sigmask(SIG_BLOCK, &set_, &previous_);
+    watcher_ = std::thread([this] {
+      int signal = 0;
+      while (sigwait(&set_, &signal) == 0) {
+        if (signal == SIGUSR1) return;
+        if (!stop_.exchange(true)) {
+          std::fprintf(stderr, "\nattslam run: stopping after this frame (%s); outputs will be written\n",
+                       signal == SIGINT ? "Ctrl-C" : "SIGTERM");
+        }
+      }
+    });
+  }
+  ~StopOnSignal() {
+    pthread_kill(watcher_.native_handle(), SIGUSR1);
+    watcher_.join();
+    pthread_sigmask(SIG_SETMASK, &previous_, nullptr);
+  }
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+
+  const std::atomic<bool>* flag() const { return &stop_; }
+  bool stopped() const { return stop_.load(); }
+
+ private:
+  sigset_t set_{}, previous_{};
+  std::atomic<bool> stop_{false};
+  std::thread watcher_;
+};
+
+}  // namespace
+
+CommandSpec RunCommandSpec() {
+  CommandSpec s;
+  s.name = "run";
+  s.summary = "run monocular SLAM over a sequence (or the built-in synthetic one)";
+  s.usage =
+      "attslam run [SEQUENCE_DIR] [--config settings.yaml] [--out DIR] [--threads 1|2] [--max-frames N] "
+      "[--seed N]";
+  s.description =
+      "Tracks every frame of a EuRoC ASL (mav0/cam0) or TUM RGB-D folder and maps it: ORB features, two-view\n"
+      "initialisation, motion-model / reference-keyframe / local-map tracking, local mapping with weighted local\n"
+      "BA. Without SEQUENCE_DIR it renders the built-in synthetic flight into OUT/sequence first and runs on it.\n"
+      "Writes OUT/trajectory.txt (TUM, camera frame, every tracked frame), OUT/keyframes.txt, OUT/frames.csv\n"
+      "(per-frame state and stage times) and OUT/stats.json (counts, tracking-time statistics, and the Sim(3) ATE\n"
+      "when the sequence has ground truth). --threads 1 is synchronous and deterministic; --threads 2 runs\n"
+      "mapping on its own thread. Ctrl-C stops after the current frame and still writes everything.";
+  s.options = {
+      {"config", "YAML", "ORB-SLAM2 settings file (ORB options; the intrinsics of a TUM folder)", ""},
+      {"out", "DIR", "output folder", "attslam_run"},
+      {"threads", "N", "1: synchronous, 2: tracking and mapping threads", "2"},
+      {"pin", "", "pin the mapping thread to core 1", ""},
+      {"max-frames", "N", "stop after N frames", ""},
+      {"seed", "N", "seed of the initialisation's RANSAC (and of the built-in sequence)", "0"},
+      {"json", "", "print stats.json instead of the summary", ""},
+  };
+  s.max_positionals = 1;
+  return s;
+}
+
+int RunRun(const ArgList& args) {
+  slam::RunOptions o;
+  o.out = args.GetOr("out", "attslam_run");
+  if (auto v = args.Get("config")) o.settings = *v;
+  Result<long long> threads = args.GetInt("threads", 2);
+  Result<long long> max_frames = args.GetInt("max-frames", -1);
+  Result<long long> seed = args.GetInt("seed", 0);
+  for (const Status* st : {&threads.status(), &max_frames.status(), &seed.status()}) {
+    if (!st->ok()) {
+      PrintError("run", *st);
+      return kExitUsage;
+    }
+  }
+  if (*threads != 1 && *threads != 2) {
+    PrintError("run", Status::InvalidArgument("--threads: expected 1 or 2, got " + std::to_string(*threads)));
+    return kExitUsage;
+  }
+  if (*seed < 0) {
+    PrintError("run", Status::InvalidArgument("--seed: must be >= 0"));
+    return kExitUsage;
+  }
+  o.threads = static_cast<int>(*threads);
+  o.pin_cores = args.Has("pin");
+  o.max_frames = *max_frames;
+  o.seed = static_cast<std::uint64_t>(*seed);
+
+  StopOnSignal stop;
+  if (args.positionals().empty()) {
+    synth::SynthOptions so;
+    so.out = o.out / "sequence";
+    so.overwrite = true;
+    so.seed = o.seed + 1;
+    if (o.max_frames >= 0) so.duration_s = static_cast<double>(o.max_frames) / 20.0 + 0.05;
+    std::unique_ptr<ProgressBar> bar;
+    Result<synth::SynthResult> r = synth::Synthesize(so, [&](std::size_t done, std::size_t total) {
+      if (!bar) bar = std::make_unique<ProgressBar>("rendering the built-in sequence", static_cast<long long>(total));
+      bar->Update(static_cast<long long>(done));
+    });
+    if (bar) bar->Finish();
+    if (!r.ok()) {
+      PrintError("run", r.status());
+      return kExitFailure;
+    }
+    o.sequence = so.out;
+  } else {
+    o.sequence = args.positionals().front();
+  }
+
+  std::unique_ptr<ProgressBar> bar;
+  Result<slam::RunSummary> r = slam::RunSequence(o, stop.flag(), [&](std::int64_t done, std::int64_t total) {
+    if (!bar) bar = std::make_unique<ProgressBar>("tracking", total);
+    bar->Update(done);
+  });
+  if (bar) bar->Finish();
+  if (!r.ok()) {
+    PrintError("run", r.status());
+    return kExitFailure;
+  }
+  if (args.Has("json")) {
+    std::printf("%s\n", r->stats_json.c_str());
+  } else {
+    std::printf("frames %lld, tracked %lld (%.1f %% after initialisation at frame %lld, %.2f s)\n",
+                static_cast<long long>(r->frames), static_cast<long long>(r->tracked_frames),
+                100.0 * r->tracked_ratio_after_init, static_cast<long long>(r->initialized_at_frame),
+                r->initialized_at_s);
+    std::printf("keyframes %d, map points %d, resets %d, recoveries %d\n", r->keyframes, r->map_points, r->resets,
+                r->recoveries);
+    std::printf("mean tracking time %.2f ms/frame (%d thread%s)\n", r->mean_tracking_ms, o.threads,
+                o.threads == 1 ? ", mapping inline" : "s");
+    if (r->ate_rmse_m) std::printf("ATE RMSE (Sim(3), camera frame) %.4f m\n", *r->ate_rmse_m);
+    std::printf("outputs in %s\n", o.out.string().c_str());
+  }
+  constexpr int kExitInterrupted = 130;  // the shell convention for a run ended by SIGINT
+  return r->stopped ? kExitInterrupted : kExitOk;
+}
+
+}  // namespace attslam::cli

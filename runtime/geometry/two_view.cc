@@ -1,0 +1,543 @@
+#include "runtime/geometry/two_view.h"
+
+#include <tbb/parallel_invoke.h>
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <random>
+#include <utility>
+
+#include "runtime/geometry/triangulation.h"
+
+namespace attslam::geometry {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+// 95% quantiles of chi^2: 1 dof for a point-to-line distance (F), 2 dof for a point-to-point transfer (H).
+constexpr double kChi2Dof1 = 3.841;
+constexpr double kChi2Dof2 = 5.991;
+// Rays meeting at less than acos(0.99998) ~ 0.36 deg leave the depth (even its sign) undetermined: such points
+// skip the cheirality test and count as good, but are not flagged triangulated (ORB-SLAM's CheckRT).
+constexpr double kCosParallaxAtInfinity = 0.99998;
+// The parallax of a reconstruction is the angle at this rank of the descending parallax angles (ORB-SLAM: 50).
+constexpr std::size_t kParallaxRank = 50;
+constexpr int kSampleSize = 8;
+
+using Sample = std::array<int, kSampleSize>;  // indices into the matches
+
+std::string Num(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, 4);
+  return std::string(buf, res.ptr);
+}
+
+// Matched pixels in match order: x1[i] = kp1[matches[i].i1], x2[i] = kp2[matches[i].i2].
+struct Correspondences {
+  std::vector<Vector2d> x1, x2;
+  int size() const { return static_cast<int>(x1.size()); }
+};
+
+// ORB-SLAM's normalisation: centre on the centroid, scale each axis by 1 / mean |deviation|, so the DLT columns
+// have comparable magnitude (Hartley). Returns T with xn~ = T x~.
+Matrix3d Normalise(const std::vector<Vector2d>& x, std::vector<Vector2d>* xn) {
+  const double n = static_cast<double>(x.size());
+  const Vector2d mean = std::accumulate(x.begin(), x.end(), Vector2d(Vector2d::Zero())) / n;
+  Vector2d dev = Vector2d::Zero();
+  for (const Vector2d& p : x) dev += (p - mean).cwiseAbs();
+  dev /= n;
+  const double sx = dev.x() > 0.0 ? 1.0 / dev.x() : 1.0;  // all points on a line: degenerate, scored as such
+  const double sy = dev.y() > 0.0 ? 1.0 / dev.y() : 1.0;
+  xn->resize(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    (*xn)[i] = Vector2d(sx * (x[i].x() - mean.x()), sy * (x[i].y() - mean.y()));
+  }
+  Matrix3d T;
+  T << sx, 0.0, -sx * mean.x(), 0.0, sy, -sy * mean.y(), 0.0, 0.0, 1.0;
+  return T;
+}
+
+// Minimal sets of 8 distinct matches, one per RANSAC iteration: a partial Fisher-Yates shuffle per set.
+std::vector<Sample> DrawSamples(int num_matches, int iterations, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<int> pool(static_cast<std::size_t>(num_matches));
+  std::vector<Sample> samples(static_cast<std::size_t>(iterations));
+  for (Sample& s : samples) {
+    std::iota(pool.begin(), pool.end(), 0);
+    for (int j = 0; j < kSampleSize; ++j) {
+      std::uniform_int_distribution<int> pick(j, num_matches - 1);
+      std::swap(pool[static_cast<std::size_t>(j)], pool[static_cast<std::size_t>(pick(rng))]);
+      s[static_cast<std::size_t>(j)] = pool[static_cast<std::size_t>(j)];
+    }
+  }
+  return samples;
+}
+
+// The linear systems A m = 0 of the models, m = the model's entries row-major, for normalised matches:
+//   homography (DLT), x2~ ~ H x1~: two rows per pair,
+//     [ 0  -x1~^T  v2 x1~^T ] h = 0,   [ x1~^T  0  -u2 x1~^T ] h = 0;
+//   fundamental (8-point), x2~^T F x1~ = 0: one row per pair, (x2~ kron x1~)^T f = 0.
+// m is the right singular vector of A's smallest singular value. A minimal sample's system lives on the stack;
+// the re-fit on all inliers has one row (or two) per inlier.
+constexpr int kRefitRounds = 3;
+using SampleSystem = Eigen::Matrix<double, Eigen::Dynamic, 9, Eigen::ColMajor, 2 * kSampleSize, 9>;
+using InlierSystem = Eigen::Matrix<double, Eigen::Dynamic, 9>;
+
+template <typename System>
+Matrix3d NullSpaceModel(const System& A) {
+  const Eigen::JacobiSVD<System> svd(A, Eigen::ComputeFullV);
+  const Eigen::Matrix<double, 9, 1> m = svd.matrixV().col(8);
+  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.data());
+}
+
+template <typename System>
+Matrix3d SolveHomography(std::span<const Vector2d> p1, std::span<const Vector2d> p2) {
+  System A(2 * static_cast<Eigen::Index>(p1.size()), 9);
+  for (std::size_t i = 0; i < p1.size(); ++i) {
+    const double u1 = p1[i].x(), v1 = p1[i].y(), u2 = p2[i].x(), v2 = p2[i].y();
+    const auto r = 2 * static_cast<Eigen::Index>(i);
+    A.row(r) << 0.0, 0.0, 0.0, -u1, -v1, -1.0, v2 * u1, v2 * v1, v2;
+    A.row(r + 1) << u1, v1, 1.0, 0.0, 0.0, 0.0, -u2 * u1, -u2 * v1, -u2;
+  }
+  return NullSpaceModel(A);
+}
+
+// The system is padded with zero rows to 9 (a minimal sample has 8), so that the SVD is of a tall matrix. The
+// solution is then projected to the nearest rank-2 matrix (smallest singular value zeroed): every epipolar line
+// passes through the epipole.
+template <typename System>
+Matrix3d SolveFundamental(std::span<const Vector2d> p1, std::span<const Vector2d> p2) {
+  System A = System::Zero(std::max<Eigen::Index>(static_cast<Eigen::Index>(p1.size()), 9), 9);
+  for (std::size_t i = 0; i < p1.size(); ++i) {
+    const double u1 = p1[i].x(), v1 = p1[i].y(), u2 = p2[i].x(), v2 = p2[i].y();
+    A.row(static_cast<Eigen::Index>(i)) << u2 * u1, u2 * v1, u2, v2 * u1, v2 * v1, v2, u1, v1, 1.0;
+  }
+  const Eigen::JacobiSVD<Matrix3d> svd(NullSpaceModel(A), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Vector3d s = svd.singularValues();
+  s(2) = 0.0;
+  return svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
+}
+
+// S += th - chi^2 for each side whose chi^2 <= th (a NaN chi^2, from a degenerate model, is an outlier).
+inline bool Accumulate(double chi2, double inlier_threshold, double score_offset, double* score) {
+  if (!(chi2 <= inlier_threshold)) return false;
+  *score += score_offset - chi2;
+  return true;
+}
+
+// Symmetric transfer: chi^2 = |x1 - pi(H12 x2~)|^2 / sigma^2 and |x2 - pi(H21 x1~)|^2 / sigma^2, 2 dof each.
+double ScoreHomography(const Matrix3d& H21, const Correspondences& c, double inv_sigma2, std::vector<char>* inliers) {
+  const Matrix3d H12 = H21.inverse();
+  double score = 0.0;
+  for (int i = 0; i < c.size(); ++i) {
+    const double e1 = (c.x1[i] - (H12 * c.x2[i].homogeneous()).hnormalized()).squaredNorm() * inv_sigma2;
+    const double e2 = (c.x2[i] - (H21 * c.x1[i].homogeneous()).hnormalized()).squaredNorm() * inv_sigma2;
+    const bool in1 = Accumulate(e1, kChi2Dof2, kChi2Dof2, &score);
+    const bool in2 = Accumulate(e2, kChi2Dof2, kChi2Dof2, &score);
+    (*inliers)[i] = in1 && in2;
+  }
+  return score;
+}
+
+// Symmetric epipolar distance: chi^2 = d(x2, F21 x1~)^2 / sigma^2 and d(x1, F21^T x2~)^2 / sigma^2, 1 dof each;
+// inliers below 3.841, scored against 5.991 like H so that S_H and S_F are comparable.
+double ScoreFundamental(const Matrix3d& F21, const Correspondences& c, double inv_sigma2, std::vector<char>* inliers) {
+  const Matrix3d F12 = F21.transpose();
+  double score = 0.0;
+  for (int i = 0; i < c.size(); ++i) {
+    const double e2 = EpipolarLineDistanceSquared(F21, c.x1[i], c.x2[i]) * inv_sigma2;
+    const double e1 = EpipolarLineDistanceSquared(F12, c.x2[i], c.x1[i]) * inv_sigma2;
+    const bool in2 = Accumulate(e2, kChi2Dof1, kChi2Dof2, &score);
+    const bool in1 = Accumulate(e1, kChi2Dof1, kChi2Dof2, &score);
+    (*inliers)[i] = in1 && in2;
+  }
+  return score;
+}
+
+struct ModelFit {
+  Matrix3d M21 = Matrix3d::Zero();  // H21 or F21, in pixels
+  double score = 0.0;
+  std::vector<char> inliers;
+};
+
+// Keeps the best-scoring model over the samples. solve(p1n, p2n) fits normalised points; denormalise maps the
+// model back to pixels (H21 = T2^-1 Hn T1, F21 = T2^T Fn T1), where score(M21, &inliers) judges it.
+template <typename Solve, typename Denormalise, typename Score>
+ModelFit BestModel(const std::vector<Sample>& samples, const Correspondences& cn, Solve solve, Denormalise denormalise,
+                   Score score) {
+  ModelFit best;
+  best.inliers.assign(cn.x1.size(), 0);
+  std::vector<char> current(cn.x1.size(), 0);
+  std::array<Vector2d, kSampleSize> p1, p2;
+  for (const Sample& s : samples) {
+    for (int j = 0; j < kSampleSize; ++j) {
+      p1[j] = cn.x1[s[j]];
+      p2[j] = cn.x2[s[j]];
+    }
+    const Matrix3d M21 = denormalise(solve(p1, p2));
+    const double sc = score(M21, current);
+    if (sc > best.score) {
+      best.M21 = M21;
+      best.score = sc;
+      best.inliers.swap(current);
+    }
+  }
+  return best;
+}
+
+// Local optimisation of the RANSAC winner (not in ORB-SLAM2; the re-estimation step of Hartley & Zisserman's
+// algorithm 4.6 / 11.4): re-solve on all inliers, re-score, and keep the re-fit while it scores higher. A minimal
+// sample's model fits the noise of its 8 points exactly; the fit over all inliers averages it out. (Reweighting
+// the rows towards the Sampson / transfer error was tried: no measurable gain at 0.5 px.)
+template <typename Solve, typename Denormalise, typename Score>
+void RefitOnInliers(const Correspondences& cn, Solve solve, Denormalise denormalise, Score score, ModelFit* fit) {
+  std::vector<Vector2d> p1, p2;
+  std::vector<char> current(cn.x1.size(), 0);
+  for (int round = 0; round < kRefitRounds; ++round) {
+    p1.clear();
+    p2.clear();
+    for (std::size_t i = 0; i < cn.x1.size(); ++i) {
+      if (!fit->inliers[i]) continue;
+      p1.push_back(cn.x1[i]);
+      p2.push_back(cn.x2[i]);
+    }
+    if (p1.size() <= static_cast<std::size_t>(kSampleSize)) return;
+    const Matrix3d M21 = denormalise(solve(p1, p2));
+    const double sc = score(M21, current);
+    if (!(sc > fit->score)) return;
+    fit->M21 = M21;
+    fit->score = sc;
+    fit->inliers.swap(current);
+  }
+}
+
+// The result of triangulating the model's inliers under one (R21, t21) hypothesis (ORB-SLAM's CheckRT).
+struct RtCheck {
+  int num_good = 0;  // inliers in front of both cameras (or at infinity) reprojecting within th2 in both images
+  double parallax_deg = 0.0;
+  std::vector<Vector3d> points;    // camera-1 frame, set where good
+  std::vector<char> triangulated;  // good and with parallax
+};
+
+RtCheck CheckRt(const Matrix3d& R, const Vector3d& t, const Matrix3d& K, const Correspondences& c,
+                const std::vector<char>& inliers, double th2) {
+  RtCheck check;
+  check.points.assign(c.x1.size(), Vector3d::Zero());
+  check.triangulated.assign(c.x1.size(), 0);
+  Matrix34d P1 = Matrix34d::Zero();  // K [I | 0]
+  P1.leftCols<3>() = K;
+  Matrix34d P2;  // K [R | t]
+  P2 << K * R, K * t;
+  const Vector3d O2 = -R.transpose() * t;  // centre of camera 2 in frame 1
+  std::vector<double> cos_parallax;
+  cos_parallax.reserve(c.x1.size());
+  for (int i = 0; i < c.size(); ++i) {
+    if (!inliers[i]) continue;
+    Vector3d X1;
+    if (!TriangulateDlt(P1, P2, c.x1[i], c.x2[i], &X1)) continue;
+    const double cos_par = ParallaxCosine(X1, Vector3d::Zero(), O2);
+    const bool has_parallax = cos_par < kCosParallaxAtInfinity;
+    const Vector3d X2 = R * X1 + t;
+    if (has_parallax && (X1.z() <= 0.0 || X2.z() <= 0.0)) continue;
+    if ((c.x1[i] - (K * X1).hnormalized()).squaredNorm() > th2) continue;
+    if ((c.x2[i] - (K * X2).hnormalized()).squaredNorm() > th2) continue;
+    cos_parallax.push_back(cos_par);
+    check.points[i] = X1;
+    check.triangulated[i] = has_parallax;
+    ++check.num_good;
+  }
+  if (!cos_parallax.empty()) {
+    // Ascending cosines are descending angles: the element at kParallaxRank is the 51st largest parallax.
+    const std::size_t k = std::min(kParallaxRank, cos_parallax.size() - 1);
+    std::nth_element(cos_parallax.begin(), cos_parallax.begin() + static_cast<std::ptrdiff_t>(k), cos_parallax.end());
+    check.parallax_deg = std::acos(std::clamp(cos_parallax[k], -1.0, 1.0)) * 180.0 / std::numbers::pi;
+  }
+  return check;
+}
+
+struct Motion {
+  Matrix3d R21;
+  Vector3d t21;  // unit norm
+};
+
+struct Reconstruction {
+  bool ok = false;
+  std::string message;
+  Motion motion{Matrix3d::Identity(), Vector3d::Zero()};
+  RtCheck check;
+};
+
+int CountInliers(const std::vector<char>& inliers) {
+  return static_cast<int>(std::count(inliers.begin(), inliers.end(), 1));
+}
+
+// Faugeras & Lustman (1988). For the plane n^T X1 = d seen by both cameras, X2 = R X1 + t = (R + t n^T / d) X1,
+// so A = K^-1 H21 K ~ d R + t n^T (up to scale, t and d absorbed). With A = U diag(d1, d2, d3) V^T, s = det U det V:
+//   diag(d1, d2, d3) = d' R' + t' n'^T,  R = s U R' V^T,  t = U t',  n = V n'.
+// For d1 > d2 > d3, n' = (x1, 0, x3) with x1 = e1 sqrt((d1^2 - d2^2) / (d1^2 - d3^2)),
+// x3 = e3 sqrt((d2^2 - d3^2) / (d1^2 - d3^2)), e1, e3 = +-1, and two cases of d' = +-d2:
+//   d' = d2:  R' = [c 0 -s; 0 1 0; s 0 c], c = (d2^2 + d1 d3) / ((d1 + d3) d2),
+//             s = e1 e3 sqrt((d1^2 - d2^2)(d2^2 - d3^2)) / ((d1 + d3) d2),  t' = (d1 - d3) (x1, 0, -x3);
+//   d' = -d2: R' = [c 0 s; 0 -1 0; s 0 -c], c = (d1 d3 - d2^2) / ((d1 - d3) d2),
+//             s = e1 e3 sqrt((d1^2 - d2^2)(d2^2 - d3^2)) / ((d1 - d3) d2),  t' = (d1 + d3) (x1, 0, x3).
+// t is returned with unit norm. False when two singular values coincide (pure rotation: A ~ R, n undefined).
+bool DecomposeHomography(const Matrix3d& A, std::array<Motion, 8>* solutions, std::string* why) {
+  const Eigen::JacobiSVD<Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Matrix3d& U = svd.matrixU();
+  const Matrix3d& V = svd.matrixV();
+  const double s = U.determinant() * V.determinant();
+  const double d1 = svd.singularValues()(0), d2 = svd.singularValues()(1), d3 = svd.singularValues()(2);
+  if (!(d1 / d2 >= 1.00001 && d2 / d3 >= 1.00001)) {  // also d2 = d3 = 0 (NaN)
+    *why = "singular values of K^-1 H K nearly equal (d1/d2 = " + Num(d1 / d2) + ", d2/d3 = " + Num(d2 / d3) +
+           "): pure rotation, no parallax";
+    return false;
+  }
+  const double a1 = std::sqrt((d1 * d1 - d2 * d2) / (d1 * d1 - d3 * d3));
+  const double a3 = std::sqrt((d2 * d2 - d3 * d3) / (d1 * d1 - d3 * d3));
+  const double root = std::sqrt((d1 * d1 - d2 * d2) * (d2 * d2 - d3 * d3));
+  const double c_pos = (d2 * d2 + d1 * d3) / ((d1 + d3) * d2), s_pos = root / ((d1 + d3) * d2);
+  const double c_neg = (d1 * d3 - d2 * d2) / ((d1 - d3) * d2), s_neg = root / ((d1 - d3) * d2);
+  int k = 0;
+  for (const double e1 : {1.0, -1.0}) {
+    for (const double e3 : {1.0, -1.0}) {
+      const double x1 = e1 * a1, x3 = e3 * a3, sign = e1 * e3;
+      Matrix3d Rp;
+      Rp << c_pos, 0.0, -sign * s_pos, 0.0, 1.0, 0.0, sign * s_pos, 0.0, c_pos;
+      (*solutions)[k++] = {s * U * Rp * V.transpose(), (U * Vector3d(x1, 0.0, -x3)).normalized()};
+      Rp << c_neg, 0.0, sign * s_neg, 0.0, -1.0, 0.0, sign * s_neg, 0.0, -c_neg;
+      (*solutions)[k++] = {s * U * Rp * V.transpose(), (U * Vector3d(x1, 0.0, x3)).normalized()};
+    }
+  }
+  return true;
+}
+
+std::string Counts(const RtCheck& best, int inliers) {
+  return std::to_string(best.num_good) + " good points of " + std::to_string(inliers) + " inliers, parallax " +
+         Num(best.parallax_deg) + " deg";
+}
+
+// ORB-SLAM's ReconstructH acceptance: the best of the 8 hypotheses must beat the second clearly (second < 0.75
+// best), have parallax >= min, and more good points than min_triangulated and than 90% of the inliers.
+Reconstruction ReconstructHomography(const ModelFit& fit, const Matrix3d& K, const Correspondences& c,
+                                     const TwoViewOptions& options) {
+  Reconstruction rec;
+  std::array<Motion, 8> solutions;
+  if (!DecomposeHomography(K.inverse() * fit.M21 * K, &solutions, &rec.message)) return rec;
+  const int n_inliers = CountInliers(fit.inliers);
+  const double th2 = 4.0 * options.sigma * options.sigma;
+  int second_good = 0;
+  int best_index = -1;
+  for (int i = 0; i < 8; ++i) {
+    RtCheck check = CheckRt(solutions[i].R21, solutions[i].t21, K, c, fit.inliers, th2);
+    if (check.num_good > rec.check.num_good) {
+      second_good = rec.check.num_good;
+      rec.check = std::move(check);
+      best_index = i;
+    } else if (check.num_good > second_good) {
+      second_good = check.num_good;
+    }
+  }
+  if (best_index < 0) {
+    rec.message = "none of the 8 solutions triangulates a point (" + std::to_string(n_inliers) + " inliers)";
+    return rec;
+  }
+  const RtCheck& best = rec.check;
+  if (!(second_good < 0.75 * best.num_good)) {
+    rec.message = "no clear winner among the 8 solutions (best " + Counts(best, n_inliers) + "; second " +
+                  std::to_string(second_good) + " good points): low parallax or ambiguous geometry";
+  } else if (!(best.parallax_deg >= options.min_parallax_deg)) {
+    rec.message =
+        "parallax too low: " + Counts(best, n_inliers) + ", need >= " + Num(options.min_parallax_deg) + " deg";
+  } else if (!(best.num_good > options.min_triangulated && best.num_good > 0.9 * n_inliers)) {
+    rec.message = "too few triangulated: " + Counts(best, n_inliers) + ", need > " +
+                  std::to_string(options.min_triangulated) + " and > 90% of the inliers";
+  } else {
+    rec.ok = true;
+    rec.motion = solutions[best_index];
+  }
+  return rec;
+}
+
+// E21 = U diag(1, 1, 0) V^T has t21 ~ +-u3 and R21 = U W V^T or U W^T V^T (sign fixed to det = +1), with
+// W = [0 -1 0; 1 0 0; 0 0 1]: four hypotheses, only one of which has the points in front of both cameras.
+std::array<Motion, 4> DecomposeEssential(const Matrix3d& E21) {
+  const Eigen::JacobiSVD<Matrix3d> svd(E21, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Matrix3d& U = svd.matrixU();
+  const Matrix3d& V = svd.matrixV();
+  Matrix3d W;
+  W << 0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0;
+  Matrix3d Ra = U * W * V.transpose();
+  if (Ra.determinant() < 0.0) Ra = -Ra;
+  Matrix3d Rb = U * W.transpose() * V.transpose();
+  if (Rb.determinant() < 0.0) Rb = -Rb;
+  const Vector3d t = U.col(2).normalized();
+  return {{{Ra, t}, {Rb, t}, {Ra, -t}, {Rb, -t}}};
+}
+
+// ORB-SLAM's ReconstructF acceptance: the best of the 4 hypotheses needs max(90% of the inliers,
+// min_triangulated) good points, no other hypothesis may come within 70% of it, and its parallax must exceed min.
+Reconstruction ReconstructFundamental(const ModelFit& fit, const Matrix3d& K, const Correspondences& c,
+                                      const TwoViewOptions& options) {
+  Reconstruction rec;
+  const auto solutions = DecomposeEssential(K.transpose() * fit.M21 * K);
+  const int n_inliers = CountInliers(fit.inliers);
+  const double th2 = 4.0 * options.sigma * options.sigma;
+  std::array<RtCheck, 4> checks;
+  int best_index = 0;
+  for (int i = 0; i < 4; ++i) {
+    checks[i] = CheckRt(solutions[i].R21, solutions[i].t21, K, c, fit.inliers, th2);
+    if (checks[i].num_good > checks[best_index].num_good) best_index = i;
+  }
+  const RtCheck& best = checks[best_index];
+  const int min_good = std::max(static_cast<int>(0.9 * n_inliers), options.min_triangulated);
+  const auto similar =
+      std::count_if(checks.begin(), checks.end(), [&](const RtCheck& ch) { return ch.num_good > 0.7 * best.num_good; });
+  if (best.num_good < min_good) {
+    rec.message = "too few triangulated: " + Counts(best, n_inliers) + ", need >= " + std::to_string(min_good);
+  } else if (similar > 1) {
+    rec.message = "no clear winner among the 4 solutions (best " + Counts(best, n_inliers) + "; " +
+                  std::to_string(similar) + " within 70% of it): low parallax or ambiguous geometry";
+  } else if (!(best.parallax_deg > options.min_parallax_deg)) {
+    rec.message = "parallax too low: " + Counts(best, n_inliers) + ", need > " + Num(options.min_parallax_deg) + " deg";
+  } else {
+    rec.ok = true;
+    rec.motion = solutions[best_index];
+  }
+  rec.check = best;
+  return rec;
+}
+
+Status Bad(std::string_view field, std::string_view expected, double got) {
+  return Status::InvalidArgument("TwoViewOptions." + std::string(field) + ": must be " + std::string(expected) +
+                                 ", got " + Num(got));
+}
+
+Status ValidateInput(const Eigen::Matrix3d& K, std::span<const Vector2d> kp1, std::span<const Vector2d> kp2,
+                     std::span<const TwoViewMatch> matches) {
+  if (!K.allFinite() || !K.fullPivLu().isInvertible()) {
+    return Status::InvalidArgument("two-view initialisation: K must be a finite invertible 3x3 matrix, got det " +
+                                   Num(K.determinant()));
+  }
+  for (std::size_t m = 0; m < matches.size(); ++m) {
+    const auto check = [&](int index, std::span<const Vector2d> kp, const std::string& name) -> Status {
+      const std::string what = "two-view initialisation: match " + std::to_string(m) + ": ";
+      if (index < 0 || static_cast<std::size_t>(index) >= kp.size()) {
+        return Status::InvalidArgument(what + name + " = " + std::to_string(index) + " out of range [0, " +
+                                       std::to_string(kp.size()) + ")");
+      }
+      if (kp[static_cast<std::size_t>(index)].allFinite()) return Status::Ok();
+      return Status::InvalidArgument(what + "keypoint " + name + " = " + std::to_string(index) + " is not finite");
+    };
+    ATTSLAM_RETURN_IF_ERROR(check(matches[m].i1, kp1, "i1"));
+    ATTSLAM_RETURN_IF_ERROR(check(matches[m].i2, kp2, "i2"));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::string_view TwoViewModelName(TwoViewModel model) {
+  constexpr std::string_view kNames[] = {"none", "homography", "fundamental"};
+  return kNames[static_cast<int>(model)];
+}
+
+Status TwoViewOptions::Validate() const {
+  if (!(ransac_iterations > 0)) return Bad("ransac_iterations", "> 0", ransac_iterations);
+  if (!(sigma > 0.0 && std::isfinite(sigma))) return Bad("sigma", "> 0 and finite", sigma);
+  if (!(min_parallax_deg >= 0.0 && min_parallax_deg < 90.0)) {
+    return Bad("min_parallax_deg", "in [0, 90)", min_parallax_deg);
+  }
+  if (!(min_triangulated >= 0)) return Bad("min_triangulated", ">= 0", min_triangulated);
+  if (!(h_score_ratio >= 0.0 && h_score_ratio <= 1.0)) return Bad("h_score_ratio", "in [0, 1]", h_score_ratio);
+  return Status::Ok();
+}
+
+Result<TwoViewResult> InitializeTwoView(const TwoViewOptions& options, const Eigen::Matrix3d& K,
+                                        std::span<const Eigen::Vector2d> kp1, std::span<const Eigen::Vector2d> kp2,
+                                        std::span<const TwoViewMatch> matches) {
+  ATTSLAM_RETURN_IF_ERROR(options.Validate());
+  ATTSLAM_RETURN_IF_ERROR(ValidateInput(K, kp1, kp2, matches));
+
+  const int n = static_cast<int>(matches.size());
+  TwoViewResult result;
+  result.points_c1.assign(matches.size(), Vector3d::Zero());
+  result.triangulated.assign(matches.size(), false);
+  if (n < kSampleSize) {
+    result.message = "too few matches: " + std::to_string(n) + ", need at least " + std::to_string(kSampleSize);
+    return result;
+  }
+
+  Correspondences c;
+  c.x1.reserve(matches.size());
+  c.x2.reserve(matches.size());
+  for (const TwoViewMatch& m : matches) {
+    c.x1.push_back(kp1[static_cast<std::size_t>(m.i1)]);
+    c.x2.push_back(kp2[static_cast<std::size_t>(m.i2)]);
+  }
+  Correspondences cn;
+  const Matrix3d T1 = Normalise(c.x1, &cn.x1);
+  const Matrix3d T2 = Normalise(c.x2, &cn.x2);
+  const Matrix3d T2inv = T2.inverse();
+  const std::vector<Sample> samples = DrawSamples(n, options.ransac_iterations, options.seed);
+  const double inv_sigma2 = 1.0 / (options.sigma * options.sigma);
+
+  ModelFit h, f;
+  const auto to_pixels_h = [&](const Matrix3d& Hn) -> Matrix3d { return T2inv * Hn * T1; };
+  const auto to_pixels_f = [&](const Matrix3d& Fn) -> Matrix3d { return T2.transpose() * Fn * T1; };
+  const auto score_h = [&](const Matrix3d& H21, std::vector<char>& in) {
+    return ScoreHomography(H21, c, inv_sigma2, &in);
+  };
+  const auto score_f = [&](const Matrix3d& F21, std::vector<char>& in) {
+    return ScoreFundamental(F21, c, inv_sigma2, &in);
+  };
+  const auto find_h = [&] {
+    h = BestModel(samples, cn, SolveHomography<SampleSystem>, to_pixels_h, score_h);
+    if (options.refit_inliers) RefitOnInliers(cn, SolveHomography<InlierSystem>, to_pixels_h, score_h, &h);
+  };
+  const auto find_f = [&] {
+    f = BestModel(samples, cn, SolveFundamental<SampleSystem>, to_pixels_f, score_f);
+    if (options.refit_inliers) RefitOnInliers(cn, SolveFundamental<InlierSystem>, to_pixels_f, score_f, &f);
+  };
+  if (options.parallel) {
+    tbb::parallel_invoke(find_h, find_f);
+  } else {
+    find_h();
+    find_f();
+  }
+  result.score_h = h.score;
+  result.score_f = f.score;
+  if (!(h.score + f.score > 0.0)) {
+    result.message =
+        "neither a homography nor a fundamental matrix has an inlier among " + std::to_string(n) + " matches";
+    return result;
+  }
+
+  const double ratio = h.score / (h.score + f.score);
+  const bool use_h = ratio > options.h_score_ratio;
+  const Reconstruction rec = use_h ? ReconstructHomography(h, K, c, options) : ReconstructFundamental(f, K, c, options);
+  result.parallax_deg = rec.check.parallax_deg;
+  if (!rec.ok) {
+    result.message =
+        std::string(use_h ? "homography" : "fundamental") + " (S_H / (S_H + S_F) = " + Num(ratio) + "): " + rec.message;
+    return result;
+  }
+  result.model = use_h ? TwoViewModel::kHomography : TwoViewModel::kFundamental;
+  result.T_c2_c1 = SE3d(rec.motion.R21, rec.motion.t21);
+  for (int i = 0; i < n; ++i) {
+    if (!rec.check.triangulated[i]) continue;
+    result.points_c1[i] = rec.check.points[i];
+    result.triangulated[i] = true;
+    ++result.num_triangulated;
+  }
+  return result;
+}
+
+}  // namespace attslam::geometry

@@ -1,0 +1,195 @@
+#include "runtime/map/map_types.h"
+
+#include <algorithm>
+
+namespace attslam::map {
+
+namespace {
+constexpr int kCovisibilityMinWeight = 15;  // ORB-SLAM's UpdateConnections threshold
+}
+
+std::vector<KeyFrame*> KeyFrame::BestCovisible(int n, int min_weight) const {
+  std::vector<KeyFrame*> out;
+  for (const auto& [kf, w] : ordered) {
+    if (w < min_weight) break;
+    if (n >= 0 && static_cast<int>(out.size()) >= n) break;
+    out.push_back(kf);
+  }
+  return out;
+}
+
+int KeyFrame::NumPointsWithObservations(int min_observations) const {
+  int n = 0;
+  for (const MapPoint* p : points) {
+    if (p != nullptr && !p->bad && static_cast<int>(p->observations.size()) >= min_observations) ++n;
+  }
+  return n;
+}
+
+int MapPoint::ObservationIndex(const KeyFrame* kf) const {
+  for (const auto& [k, i] : observations) {
+    if (k == kf) return i;
+  }
+  return -1;
+}
+
+KeyFrame* Map::AddKeyFrame(std::shared_ptr<const KeyFrameData> data, const SE3d& T_c_w) {
+  auto kf = std::make_unique<KeyFrame>();
+  kf->points.assign(data->features.size(), nullptr);
+  kf->data = std::move(data);
+  kf->T_c_w = T_c_w;
+  kf->fixed_forever = keyframes_.empty();
+  KeyFrame* raw = kf.get();
+  keyframe_by_id_[raw->id()] = raw;
+  keyframes_.push_back(std::move(kf));
+  ++good_keyframes_;
+  return raw;
+}
+
+KeyFrame* Map::keyframe(KeyFrameId id) const {
+  const auto it = keyframe_by_id_.find(id);
+  return it == keyframe_by_id_.end() ? nullptr : it->second;
+}
+
+MapPoint* Map::AddPoint(const Eigen::Vector3d& p_w, KeyFrame* reference) {
+  auto p = std::make_unique<MapPoint>();
+  p->id = static_cast<PointId>(points_.size());
+  p->p_w = p_w;
+  p->reference = reference;
+  p->first_keyframe = reference->id();
+  MapPoint* raw = p.get();
+  points_.push_back(std::move(p));
+  ++good_points_;
+  return raw;
+}
+
+void Map::AddObservation(MapPoint* point, KeyFrame* kf, int keypoint) {
+  kf->points[keypoint] = point;
+  point->observations.emplace_back(kf, keypoint);
+}
+
+void Map::EraseObservation(MapPoint* point, KeyFrame* kf) {
+  auto& obs = point->observations;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    if (obs[i].first != kf) continue;
+    if (kf->points[obs[i].second] == point) kf->points[obs[i].second] = nullptr;
+    obs[i] = obs.back();
+    obs.pop_back();
+    break;
+  }
+  if (point->reference == kf && !obs.empty()) point->reference = obs.front().first;
+}
+
+void Map::ErasePoint(MapPoint* point) {
+  if (point->bad) return;
+  point->bad = true;
+  for (const auto& [kf, i] : point->observations) {
+    if (kf->points[i] == point) kf->points[i] = nullptr;
+  }
+  point->observations.clear();
+  --good_points_;
+}
+
+MapPoint* Map::Merge(MapPoint* a, MapPoint* b) {
+  if (a == b) return a;
+  MapPoint* keep = a->observations.size() >= b->observations.size() ? a : b;
+  MapPoint* drop = keep == a ? b : a;
+  for (const auto& [kf, i] : drop->observations) {
+    if (kf->points[i] != drop) continue;
+    if (keep->ObservationIndex(kf) < 0) {
+      kf->points[i] = keep;
+      keep->observations.emplace_back(kf, i);
+    } else {
+      kf->points[i] = nullptr;  // kf already sees `keep` at another keypoint
+    }
+  }
+  keep->visible += drop->visible;
+  keep->found += drop->found;
+  drop->observations.clear();
+  drop->bad = true;
+  --good_points_;
+  return keep;
+}
+
+void Map::EraseKeyFrame(KeyFrame* kf) {
+  if (kf->bad || kf->fixed_forever) return;
+  kf->bad = true;
+  for (auto& [other, w] : kf->connections) {
+    other->connections.erase(kf);
+    auto& ord = other->ordered;
+    ord.erase(std::remove_if(ord.begin(), ord.end(), [kf](const auto& e) { return e.first == kf; }), ord.end());
+  }
+  kf->connections.clear();
+  kf->ordered.clear();
+  for (std::size_t i = 0; i < kf->points.size(); ++i) {
+    MapPoint* p = kf->points[i];
+    if (p == nullptr) continue;
+    EraseObservation(p, kf);
+    // A point that keeps fewer than two views cannot be triangulated any more (ORB-SLAM's EraseObservation).
+    if (p->observations.size() < 2) ErasePoint(p);
+  }
+  --good_keyframes_;
+}
+
+void Map::UpdateConnections(KeyFrame* kf) {
+  std::unordered_map<KeyFrame*, int> counts;
+  for (const MapPoint* p : kf->points) {
+    if (p == nullptr || p->bad) continue;
+    for (const auto& [other, i] : p->observations) {
+      if (other != kf) ++counts[other];
+    }
+  }
+  // Drop kf from neighbours it no longer shares points with.
+  for (auto& [other, w] : kf->connections) {
+    if (counts.count(other) == 0) {
+      other->connections.erase(kf);
+      auto& ord = other->ordered;
+      ord.erase(std::remove_if(ord.begin(), ord.end(), [kf](const auto& e) { return e.first == kf; }), ord.end());
+    }
+  }
+  kf->connections = counts;
+  kf->ordered.clear();
+  KeyFrame* best = nullptr;
+  int best_weight = 0;
+  for (const auto& [other, w] : counts) {
+    if (w > best_weight || (w == best_weight && best != nullptr && other->id() < best->id())) {
+      best = other;
+      best_weight = w;
+    }
+    if (w >= kCovisibilityMinWeight) kf->ordered.emplace_back(other, w);
+  }
+  if (kf->ordered.empty() && best != nullptr) kf->ordered.emplace_back(best, best_weight);
+  // Deterministic order: weight descending, then id ascending (unordered_map iteration order is not).
+  auto by_weight = [](const std::pair<KeyFrame*, int>& x, const std::pair<KeyFrame*, int>& y) {
+    return x.second != y.second ? x.second > y.second : x.first->id() < y.first->id();
+  };
+  std::sort(kf->ordered.begin(), kf->ordered.end(), by_weight);
+  // Reverse edges: the neighbour's weight to kf changes too.
+  for (const auto& [other, w] : counts) {
+    other->connections[kf] = w;
+    auto& ord = other->ordered;
+    ord.erase(std::remove_if(ord.begin(), ord.end(), [kf](const auto& e) { return e.first == kf; }), ord.end());
+    if (w >= kCovisibilityMinWeight || ord.empty()) {
+      ord.emplace_back(kf, w);
+      std::sort(ord.begin(), ord.end(), by_weight);
+    }
+  }
+}
+
+void Map::UpdatePointGeometry(MapPoint* point, const frontend::ScalePyramid& pyramid) {
+  if (point->bad || point->observations.empty() || point->reference == nullptr) return;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (const auto& [kf, i] : point->observations) {
+    const Eigen::Vector3d ray = point->p_w - kf->center();
+    const double n = ray.norm();
+    if (n > 0) normal += ray / n;
+  }
+  if (normal.norm() > 0) point->normal = normal.normalized();
+  const int ref_index = point->ObservationIndex(point->reference);
+  const int level = ref_index >= 0 ? point->reference->data->features.level(ref_index) : 0;
+  const double distance = (point->p_w - point->reference->center()).norm();
+  point->max_distance = distance * pyramid.scale[level];
+  point->min_distance = point->max_distance / pyramid.scale[pyramid.levels - 1];
+}
+
+}  // namespace attslam::map

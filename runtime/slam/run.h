@@ -1,0 +1,59 @@
+// `attslam run` as a library call: a sequence folder in, SLAM outputs out.
+//
+//   OUT/trajectory.txt  every tracked frame, TUM format, T_w_c of the camera; a frame's pose follows its reference
+//                       keyframe's final pose (T_w_c = (T_c_r T_r_w)^-1), as ORB-SLAM saves trajectories
+//   OUT/keyframes.txt   the keyframes left at the end, TUM format
+//   OUT/frames.csv      one row per frame: state, method, matches, keyframe flag, per-stage times
+//   OUT/stats.json      counts, tracking-time statistics (mean = total / frames, as the Attention-SLAM paper defines
+//                       mean tracking time), mapping statistics and, with ground truth, the Sim(3) ATE
+// Every output is written when the run ends, however it ends: at the last frame, on a stop request (Ctrl-C), or at
+// an input error part-way (the error is returned after the files are written, so nothing computed is lost).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+
+
+#include "kernels/common/status.h"
+#include "runtime/slam/system.h"
+
+namespace attslam::slam {
+
+struct RunOptions {
+  std::filesystem::path sequence;                 // EuRoC ASL or TUM folder
+  std::optional<std::filesystem::path> settings;  // ORB-SLAM2 settings: ORB options (and TUM intrinsics)
+  std::filesystem::path out = "attslam_run";
+  int threads = 1;
+  bool pin_cores = false;
+  std::int64_t max_frames = -1;  // < 0: all
+  std::uint64_t seed = 0;        // RANSAC of the initialisation
+  SystemOptions system;          // tracking/mapping options (threads and seed above override)
+};
+
+struct RunSummary {
+  std::int64_t frames = 0;
+  std::int64_t tracked_frames = 0;
+  std::int64_t initialized_at_frame = -1;
+  double initialized_at_s = -1;  // seconds from the first frame
+  double tracked_ratio_after_init = 0;
+  int keyframes = 0;
+  int map_points = 0;
+  int resets = 0;
+  int recoveries = 0;
+  double mean_tracking_ms = 0;
+  std::optional<double> ate_rmse_m;
+  bool stopped = false;  // by the stop flag
+  std::string stats_json;  // the stats.json content
+};
+
+using RunProgressFn = std::function<void(std::int64_t done, std::int64_t total)>;
+
+// Runs SLAM over the sequence. `stop` (may be null) is polled between frames.
+Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool>* stop = nullptr,
+                               const RunProgressFn& progress = {});
+
+}  // namespace attslam::slam

@@ -1,0 +1,2 @@
+# runtime/tracking: per-frame pose estimation against the published local map snapshot.
+target_sources(attslam_runtime PRIVATE tracker.cc keyframe_decision.cc)

@@ -1,0 +1,52 @@
+// When a frame becomes a keyframe: ORB-SLAM's monocular rules (Tracking::NeedNewKeyFrame), and the seam for the
+// entropy-ratio criterion of Attention-SLAM.
+//
+//   c1a  at least max_frames frames since the last keyframe
+//   c1b  at least min_frames frames since the last keyframe and mapping idle
+//   c2   tracked inliers < ref_ratio * (points of the reference keyframe seen by >= n_min keyframes), n_min = 2
+//        while the map has at most 2 keyframes, else 3; and more than min_inliers inliers
+//   insert when (c1a or c1b) and c2, and mapping accepts keyframes; when it does not, a monocular system asks local
+//   BA to stop and inserts nothing this frame. No keyframe in the first max_frames frames after a recovery while
+//   the map holds more than max_frames keyframes.
+// The entropy criterion (next issue) will see the same inputs plus the pose's log-determinant of covariance from
+// pose-only optimisation, and may veto or force the decision: Decide() is where it plugs in.
+#pragma once
+
+#include <cstdint>
+
+#include "kernels/common/status.h"
+
+namespace attslam::tracking {
+
+struct KeyFrameDecisionOptions {
+  int min_frames = 0;    // ORB-SLAM: 0
+  int max_frames = 20;   // ORB-SLAM: the frame rate
+  double ref_ratio = 0.9;  // monocular
+  int min_inliers = 15;
+  Status Validate() const;
+};
+
+struct KeyFrameInputs {
+  std::int64_t frame_index = 0;
+  std::int64_t last_keyframe_frame = 0;
+  std::int64_t last_recovery_frame = -1000000;
+  int map_keyframes = 0;
+  int reference_points_2 = 0;  // reference keyframe points observed by >= 2 keyframes
+  int reference_points_3 = 0;  // ... by >= 3
+  int inliers = 0;
+  bool mapping_idle = true;
+  double pose_log_det_covariance = 0.0;  // for the entropy criterion; 0 when unknown
+};
+
+enum class KeyFrameVerdict { kNo, kInsert, kWantedButMappingBusy };
+
+class KeyFrameDecision {
+ public:
+  explicit KeyFrameDecision(const KeyFrameDecisionOptions& options) : options_(options) {}
+  KeyFrameVerdict Decide(const KeyFrameInputs& in) const;
+
+ private:
+  KeyFrameDecisionOptions options_;
+};
+
+}  // namespace attslam::tracking
