@@ -11,7 +11,9 @@
 namespace attslam::pipeline {
 namespace {
 
-std::string ErrnoText(int err) { return std::error_code(err, std::generic_category()).message(); }
+std::string ErrnoText(int err) {
+  return std::error_code(err, std::generic_category()).message();
+}
 
 // Names and pins the thread behind `handle`. Both calls act on another thread, which Linux allows; the thread is
 // parked until this returns (see Start), so its body runs placed. A failed name does not skip the pin.

@@ -29,9 +29,15 @@ void CountedFree(void* p) {
 }  // namespace
 
 // The array forms forward to these in libstdc++; the aligned forms are unused here.
-void* operator new(std::size_t n) { return CountedAlloc(n); }
-void operator delete(void* p) noexcept { CountedFree(p); }
-void operator delete(void* p, std::size_t) noexcept { CountedFree(p); }
+void* operator new(std::size_t n) {
+  return CountedAlloc(n);
+}
+void operator delete(void* p) noexcept {
+  CountedFree(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  CountedFree(p);
+}
 
 namespace attslam::pipeline {
 namespace {
@@ -81,7 +87,9 @@ std::shared_ptr<const Snapshot> Make(std::uint64_t version, DestructionLog* log)
   return std::make_shared<Snapshot>(version, log);
 }
 
-int Freed(const DestructionLog& log, std::uint64_t version) { return log.count[version].load(); }
+int Freed(const DestructionLog& log, std::uint64_t version) {
+  return log.count[version].load();
+}
 
 TEST(SnapshotMailbox, EmptyMailboxHasNothingToTake) {
   SnapshotMailbox<Snapshot> mailbox;
@@ -244,10 +252,14 @@ void CheckStress(std::size_t retire_capacity) {
   ::testing::Test::RecordProperty("takes", std::to_string(r.takes));
 }
 
-TEST(SnapshotMailbox, StressWriterAndReader) { CheckStress(SnapshotMailbox<Snapshot>::kDefaultRetireCapacity); }
+TEST(SnapshotMailbox, StressWriterAndReader) {
+  CheckStress(SnapshotMailbox<Snapshot>::kDefaultRetireCapacity);
+}
 
 // A one-slot retire ring fills whenever the reader returns two Holders between drains: exercises pending_.
-TEST(SnapshotMailbox, StressWithOneSlotRetireRing) { CheckStress(1); }
+TEST(SnapshotMailbox, StressWithOneSlotRetireRing) {
+  CheckStress(1);
+}
 
 }  // namespace
 }  // namespace attslam::pipeline

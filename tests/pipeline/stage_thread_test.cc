@@ -63,9 +63,8 @@ TEST(StageThread, DestructionRequestsStopAndJoins) {
 TEST(StageThread, LongNameIsCutForTheOsOnly) {
   const std::string name = "attslam-mapping-stage";  // 21 bytes, Linux keeps 15
   std::string os_name;
-  Result<StageThread> stage = StageThread::Start(name, std::nullopt, [&](std::stop_token) {
-    os_name = CurrentThreadName();
-  });
+  Result<StageThread> stage =
+      StageThread::Start(name, std::nullopt, [&](std::stop_token) { os_name = CurrentThreadName(); });
   ASSERT_TRUE(stage.ok()) << stage.status().ToString();
   EXPECT_TRUE(stage->placement_status().ok()) << stage->placement_status().ToString();
   stage->Join();
