@@ -74,8 +74,8 @@ int main(int argc, char** argv) {
 
   std::printf("| sequence | threads | frames | init at s (after motion start) | tracked after init | resets | "
               "keyframes | map points | ATE RMSE m | mean ms | median ms | p90 ms | p99 ms | max ms | orb | matching | "
-              "pose | kf decision |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "pose | kf decision | mapping on tracking thread |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   int failures = 0;
   for (const std::string& name : sequences) {
@@ -112,14 +112,15 @@ int main(int argc, char** argv) {
       const auto& st = j["stage_time_ms"];
       const double ate = j.contains("ate") && j["ate"].contains("rmse_m") ? j["ate"]["rmse_m"].get<double>() : -1.0;
       std::printf("| %s | %s | %lld | %.2f | %.1f %% | %d | %d | %d | %.4f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | "
-                  "%.2f | %.2f | %.3f |\n",
+                  "%.2f | %.2f | %.3f | %.2f |\n",
                   name.c_str(), t.c_str(), static_cast<long long>(r->frames),
                   j["initialized_at_s"].get<double>() - MotionStartS(seq / "groundtruth_cam0.txt"),
                   100.0 * r->tracked_ratio_after_init, r->resets, r->keyframes, r->map_points, ate,
                   tt["mean"].get<double>(), tt["median"].get<double>(), tt["p90"].get<double>(),
                   tt["p99"].get<double>(), tt["max"].get<double>(), st["orb"]["mean"].get<double>(),
                   st["matching"]["mean"].get<double>(), st["pose_optimization"]["mean"].get<double>(),
-                  st["keyframe_decision"]["mean"].get<double>());
+                  st["keyframe_decision"]["mean"].get<double>(),
+                  st["mapping_on_tracking_thread"]["mean"].get<double>());
       std::fflush(stdout);
     }
   }

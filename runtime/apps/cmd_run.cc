@@ -147,10 +147,15 @@ int RunRun(const ArgList& args) {
   if (args.Has("json")) {
     std::printf("%s\n", r->stats_json.c_str());
   } else {
-    std::printf("frames %lld, tracked %lld (%.1f %% after initialisation at frame %lld, %.2f s)\n",
-                static_cast<long long>(r->frames), static_cast<long long>(r->tracked_frames),
-                100.0 * r->tracked_ratio_after_init, static_cast<long long>(r->initialized_at_frame),
-                r->initialized_at_s);
+    if (r->initialized_at_frame >= 0) {
+      std::printf("frames %lld, tracked %lld (%.1f %% after initialisation at frame %lld, %.2f s)\n",
+                  static_cast<long long>(r->frames), static_cast<long long>(r->tracked_frames),
+                  100.0 * r->tracked_ratio_after_init, static_cast<long long>(r->initialized_at_frame),
+                  r->initialized_at_s);
+    } else {
+      std::printf("frames %lld: never initialised (a monocular camera must translate to see depth)\n",
+                  static_cast<long long>(r->frames));
+    }
     std::printf("keyframes %d, map points %d, resets %d, recoveries %d\n", r->keyframes, r->map_points, r->resets,
                 r->recoveries);
     std::printf("mean tracking time %.2f ms/frame (%d thread%s)\n", r->mean_tracking_ms, o.threads,

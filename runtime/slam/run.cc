@@ -67,14 +67,14 @@ Trajectory FinalTrajectory(const Outputs& out, int map_id, bool all_maps) {
 std::string FramesCsv(const Outputs& out) {
   std::ostringstream s;
   s << "index,timestamp_ns,state,tracked,map_id,method,keyframe,matches,local_map_points,orb_ms,matching_ms,pose_ms,"
-       "keyframe_ms,total_ms\n";
+       "keyframe_ms,mapping_ms,total_ms\n";
   char buf[256];
   for (const tracking::FrameResult& f : out.frames) {
-    std::snprintf(buf, sizeof(buf), "%lld,%lld,%s,%d,%d,%s,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+    std::snprintf(buf, sizeof(buf), "%lld,%lld,%s,%d,%d,%s,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
                   static_cast<long long>(f.index), static_cast<long long>(f.stamp),
                   std::string(tracking::TrackingStateName(f.state)).c_str(), f.tracked ? 1 : 0, f.map_id, f.method,
                   f.keyframe ? 1 : 0, f.matches, f.local_map_points, f.timings.orb_ms, f.timings.matching_ms,
-                  f.timings.pose_ms, f.timings.keyframe_ms, f.timings.total_ms);
+                  f.timings.pose_ms, f.timings.keyframe_ms, f.timings.mapping_ms, f.timings.total_ms);
     s << buf;
   }
   return s.str();
@@ -136,7 +136,7 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
 
   // Statistics.
   summary.frames = static_cast<std::int64_t>(out.frames.size());
-  std::vector<double> total_ms, orb_ms, matching_ms, pose_ms, keyframe_ms;
+  std::vector<double> total_ms, orb_ms, matching_ms, pose_ms, keyframe_ms, mapping_ms;
   std::map<int, std::int64_t> tracked_per_map;
   std::int64_t after_init = 0, tracked_after_init = 0, lost_frames = 0;
   bool initialized = false;
@@ -146,6 +146,7 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
     matching_ms.push_back(f.timings.matching_ms);
     pose_ms.push_back(f.timings.pose_ms);
     keyframe_ms.push_back(f.timings.keyframe_ms);
+    mapping_ms.push_back(f.timings.mapping_ms);
     if (f.initialized_here && summary.initialized_at_frame < 0) {
       summary.initialized_at_frame = f.index;
       summary.initialized_at_s = NsToSeconds(f.stamp - out.frames.front().stamp);
@@ -201,7 +202,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   j["stage_time_ms"] = {{"orb", TimeStats(orb_ms)},
                         {"matching", TimeStats(matching_ms)},
                         {"pose_optimization", TimeStats(pose_ms)},
-                        {"keyframe_decision", TimeStats(keyframe_ms)}};
+                        {"keyframe_decision", TimeStats(keyframe_ms)},
+                        {"mapping_on_tracking_thread", TimeStats(mapping_ms)}};
   const mapping::MappingStats& ms = system->mapping_stats();
   j["mapping"] = {{"keyframes_inserted", ms.keyframes_inserted}, {"keyframes_culled", ms.keyframes_culled},
                   {"points_created", ms.points_created},         {"points_culled", ms.points_culled},

@@ -135,7 +135,7 @@ Result<FrameResult> Tracker::Track(const cv::Mat& image, std::int64_t index, Tim
       }
       const Clock::time_point tk = Clock::now();
       MaybeInsertKeyFrame(&result);
-      result.timings.keyframe_ms = MsSince(tk);
+      result.timings.keyframe_ms = MsSince(tk) - result.timings.mapping_ms;
       if (result.keyframe) {
         result.reference_kf = reference_kf_;  // the keyframe this frame just became
         result.T_c_r = SE3d();
@@ -249,8 +249,10 @@ void Tracker::Initialize(FrameResult* result) {
     message.points_w.push_back(two_view->points_c1[m]);
     message.keypoints.emplace_back(two_view_matches_[m].i1, two_view_matches_[m].i2);
   }
+  const Clock::time_point ts = Clock::now();
   link_->Send(std::move(message));
   link_->WaitUntilProcessed();
+  result->timings.mapping_ms += MsSince(ts);
   TakeNewSnapshot();
   const int slot = snapshot_ && snapshot_->map_id == map_id_ ? snapshot_->KeyFrameSlot(kf2_id) : -1;
   init_started_ = false;
@@ -571,7 +573,9 @@ void Tracker::MaybeInsertKeyFrame(FrameResult* result) {
     visible_[s] = 0;
     found_[s] = 0;
   }
+  const Clock::time_point ts = Clock::now();
   link_->Send(std::move(message));
+  result->timings.mapping_ms += MsSince(ts);
   last_keyframe_frame_ = current_.index;
   reference_kf_ = id;
   result->keyframe = true;

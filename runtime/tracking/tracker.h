@@ -81,6 +81,8 @@ struct FrameTimings {
   double matching_ms = 0;  // every search: initialisation, motion model, reference keyframe, local map
   double pose_ms = 0;      // pose-only optimisation, every call
   double keyframe_ms = 0;  // the decision and building the keyframe message
+  double mapping_ms = 0;   // handing a message to mapping: the whole mapping step in the synchronous mode, a
+                           // queue push with two threads, plus the wait for the first snapshot of a new map
   double total_ms = 0;     // the whole Track call
 };
 

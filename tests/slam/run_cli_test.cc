@@ -1,0 +1,98 @@
+// `attslam run` as a user meets it: exit codes, messages, and Ctrl-C writing everything computed so far.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("attslam_run_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out;
+};
+
+CliRun Attslam(const std::string& args) {
+  CliRun r;
+  FILE* p = popen((std::string(ATTSLAM_BINARY) + " run " + args + " 2>&1").c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p) != nullptr) r.out += buf.data();
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(RunCli, BadInputIsAClearErrorWithExitCodeOne) {
+  const fs::path dir = TempDir("bad");
+  const CliRun missing = Attslam((dir / "nowhere").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(missing.exit_code, 1) << missing.out;
+  EXPECT_NE(missing.out.find("attslam run:"), std::string::npos) << missing.out;
+  EXPECT_NE(missing.out.find("nowhere"), std::string::npos) << missing.out;
+
+  const CliRun threads = Attslam((dir / "nowhere").string() + " --threads 3");
+  EXPECT_EQ(threads.exit_code, 2) << threads.out;
+  EXPECT_NE(threads.out.find("--threads"), std::string::npos) << threads.out;
+  fs::remove_all(dir);
+}
+
+TEST(RunCli, CtrlCStopsAndStillWritesEverything) {
+  const fs::path dir = TempDir("sigint");
+  // The built-in sequence, rendered by the command itself, then tracked; SIGINT arrives while tracking.
+  const fs::path out = dir / "out";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string out_arg = out.string();
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execl(ATTSLAM_BINARY, ATTSLAM_BINARY, "run", "--out", out_arg.c_str(), "--threads", "2", "--max-frames", "400",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until tracking has started (the rendered sequence is complete), then a little more.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+  while (!fs::exists(out / "sequence" / "mav0" / "cam0" / "data.csv") && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  const int code = WEXITSTATUS(status);
+  // 130 when the signal arrived while tracking; 0 if the machine was fast enough to finish first.
+  EXPECT_TRUE(code == 130 || code == 0) << code;
+  for (const char* f : {"trajectory.txt", "keyframes.txt", "frames.csv", "stats.json"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  std::ifstream in(out / "stats.json");
+  std::stringstream s;
+  s << in.rdbuf();
+  const nlohmann::json stats = nlohmann::json::parse(s.str());
+  EXPECT_EQ(stats["stopped_early"].get<bool>(), code == 130);
+  EXPECT_GT(stats["frames"].get<int>(), 0);
+  fs::remove_all(dir);
+}
+
+}  // namespace
