@@ -27,30 +27,38 @@ ScalePyramid ScalePyramid::Make(int levels, double scale_factor) {
 }
 
 int ScalePyramid::PredictLevel(double distance, double max_distance) const {
-  const double ratio = max_distance / distance;
-  const int level = static_cast<int>(std::ceil(std::log(ratio) / log_scale_factor));
-  return std::clamp(level, 0, levels - 1);
+  // Clamped as a double: the ratio is infinite for distance 0, and casting an out-of-range double is undefined.
+  const double level = std::ceil(std::log(max_distance / distance) / log_scale_factor);
+  if (!(level > 0)) return 0;  // also NaN
+  return level >= levels - 1 ? levels - 1 : static_cast<int>(level);
 }
 
 bool FeatureGrid::CellOf(double x, double y, int* col, int* row) const {
-  const int c = static_cast<int>(std::floor((x - bounds.min_x) * inv_cell_width));
-  const int r = static_cast<int>(std::floor((y - bounds.min_y) * inv_cell_height));
-  if (c < 0 || c >= kCols || r < 0 || r >= kRows) return false;
-  *col = c;
-  *row = r;
+  // Compared as doubles before the cast (NaN fails both comparisons).
+  const double c = std::floor((x - bounds.min_x) * inv_cell_width);
+  const double r = std::floor((y - bounds.min_y) * inv_cell_height);
+  if (!(c >= 0 && c < kCols && r >= 0 && r < kRows)) return false;
+  *col = static_cast<int>(c);
+  *row = static_cast<int>(r);
   return true;
 }
 
 void FrameFeatures::FeaturesInArea(double x, double y, double radius, int min_level, int max_level,
                                    std::vector<int>* out) const {
   out->clear();
-  if (grid.cell_start.empty()) return;
-  const int min_col = std::max(0, static_cast<int>(std::floor((x - grid.bounds.min_x - radius) * grid.inv_cell_width)));
+  if (grid.cell_start.empty() || !std::isfinite(x) || !std::isfinite(y) || !(radius >= 0)) return;
+  // Cell ranges clamped as doubles, then cast (a far-away or huge query must not overflow the int cast).
+  auto clamp_cell = [](double v, int n) { return static_cast<int>(std::clamp(v, -1.0, static_cast<double>(n))); };
+  const int min_col = std::max(0, clamp_cell(std::floor((x - grid.bounds.min_x - radius) * grid.inv_cell_width),
+                                             FeatureGrid::kCols));
   const int max_col = std::min(FeatureGrid::kCols - 1,
-                               static_cast<int>(std::ceil((x - grid.bounds.min_x + radius) * grid.inv_cell_width)));
-  const int min_row = std::max(0, static_cast<int>(std::floor((y - grid.bounds.min_y - radius) * grid.inv_cell_height)));
+                               clamp_cell(std::ceil((x - grid.bounds.min_x + radius) * grid.inv_cell_width),
+                                          FeatureGrid::kCols));
+  const int min_row = std::max(0, clamp_cell(std::floor((y - grid.bounds.min_y - radius) * grid.inv_cell_height),
+                                             FeatureGrid::kRows));
   const int max_row = std::min(FeatureGrid::kRows - 1,
-                               static_cast<int>(std::ceil((y - grid.bounds.min_y + radius) * grid.inv_cell_height)));
+                               clamp_cell(std::ceil((y - grid.bounds.min_y + radius) * grid.inv_cell_height),
+                                          FeatureGrid::kRows));
   if (min_col > max_col || min_row > max_row) return;
   const bool check_levels = min_level > 0 || max_level >= 0;
   for (int r = min_row; r <= max_row; ++r) {

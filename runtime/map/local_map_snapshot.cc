@@ -13,8 +13,8 @@ std::shared_ptr<const LocalMapSnapshot> BuildLocalMapSnapshot(const Map& map, co
   snap->map_keyframes = map.NumGoodKeyFrames();
   snap->map_points = map.NumGoodPoints();
 
-  // Keyframe selection, in priority order: the newest, its covisible window, the most recent keyframes (the
-  // path the camera came along), then the best neighbours of those.
+  // Keyframe selection, in priority order: the newest and the most recent keyframes (the path the camera came
+  // along, always in), the newest one's covisible window, then the best neighbours of those.
   std::vector<const KeyFrame*> chosen;
   std::unordered_set<const KeyFrame*> seen;
   auto take = [&](const KeyFrame* kf) {
@@ -22,7 +22,6 @@ std::shared_ptr<const LocalMapSnapshot> BuildLocalMapSnapshot(const Map& map, co
     if (seen.insert(kf).second) chosen.push_back(kf);
   };
   take(newest);
-  for (const auto& [kf, w] : newest->ordered) take(kf);
   const auto& all = map.keyframes();
   int recent = 0;
   for (auto it = all.rbegin(); it != all.rend() && recent < options.recent_keyframes; ++it) {
@@ -30,6 +29,7 @@ std::shared_ptr<const LocalMapSnapshot> BuildLocalMapSnapshot(const Map& map, co
     take(it->get());
     ++recent;
   }
+  for (const auto& [kf, w] : newest->ordered) take(kf);
   const std::size_t first_ring = chosen.size();
   for (std::size_t i = 0; i < first_ring; ++i) {
     int n = 0;

@@ -5,8 +5,26 @@
 namespace attslam::map {
 
 namespace {
+
 constexpr int kCovisibilityMinWeight = 15;  // ORB-SLAM's UpdateConnections threshold
+
+// kf->ordered from kf->connections: the edges of weight >= 15 by descending weight (ties: lower id first), or the
+// single best edge when none reaches 15. Deterministic, unlike the unordered_map it is built from.
+void RebuildOrdered(KeyFrame* kf) {
+  kf->ordered.clear();
+  std::pair<KeyFrame*, int> best{nullptr, 0};
+  auto better = [](const std::pair<KeyFrame*, int>& x, const std::pair<KeyFrame*, int>& y) {
+    return x.second != y.second ? x.second > y.second : x.first->id() < y.first->id();
+  };
+  for (const auto& edge : kf->connections) {
+    if (best.first == nullptr || better(edge, best)) best = edge;
+    if (edge.second >= kCovisibilityMinWeight) kf->ordered.push_back(edge);
+  }
+  if (kf->ordered.empty() && best.first != nullptr) kf->ordered.push_back(best);
+  std::sort(kf->ordered.begin(), kf->ordered.end(), better);
 }
+
+}  // namespace
 
 std::vector<KeyFrame*> KeyFrame::BestCovisible(int n, int min_weight) const {
   std::vector<KeyFrame*> out;
@@ -65,7 +83,7 @@ MapPoint* Map::AddPoint(const Eigen::Vector3d& p_w, KeyFrame* reference) {
 
 void Map::AddObservation(MapPoint* point, KeyFrame* kf, int keypoint) {
   kf->points[keypoint] = point;
-  point->observations.emplace_back(kf, keypoint);
+  if (point->ObservationIndex(kf) < 0) point->observations.emplace_back(kf, keypoint);
 }
 
 void Map::EraseObservation(MapPoint* point, KeyFrame* kf) {
@@ -91,7 +109,8 @@ void Map::ErasePoint(MapPoint* point) {
 }
 
 MapPoint* Map::Merge(MapPoint* a, MapPoint* b) {
-  if (a == b) return a;
+  if (a == b || b->bad) return a;
+  if (a->bad) return b;
   MapPoint* keep = a->observations.size() >= b->observations.size() ? a : b;
   MapPoint* drop = keep == a ? b : a;
   for (const auto& [kf, i] : drop->observations) {
@@ -116,8 +135,7 @@ void Map::EraseKeyFrame(KeyFrame* kf) {
   kf->bad = true;
   for (auto& [other, w] : kf->connections) {
     other->connections.erase(kf);
-    auto& ord = other->ordered;
-    ord.erase(std::remove_if(ord.begin(), ord.end(), [kf](const auto& e) { return e.first == kf; }), ord.end());
+    RebuildOrdered(other);
   }
   kf->connections.clear();
   kf->ordered.clear();
@@ -125,7 +143,8 @@ void Map::EraseKeyFrame(KeyFrame* kf) {
     MapPoint* p = kf->points[i];
     if (p == nullptr) continue;
     EraseObservation(p, kf);
-    // A point that keeps fewer than two views cannot be triangulated any more (ORB-SLAM's EraseObservation).
+    // A point left with a single view has no depth any more (ORB-SLAM discards at <= 2 observations, counting a
+    // stereo view twice; a monocular point with one view is the same case).
     if (p->observations.size() < 2) ErasePoint(p);
   }
   --good_keyframes_;
@@ -136,43 +155,21 @@ void Map::UpdateConnections(KeyFrame* kf) {
   for (const MapPoint* p : kf->points) {
     if (p == nullptr || p->bad) continue;
     for (const auto& [other, i] : p->observations) {
-      if (other != kf) ++counts[other];
+      if (other != kf && !other->bad) ++counts[other];
     }
   }
-  // Drop kf from neighbours it no longer shares points with.
+  // Neighbours it no longer shares points with lose the edge; the others get the new weight.
   for (auto& [other, w] : kf->connections) {
     if (counts.count(other) == 0) {
       other->connections.erase(kf);
-      auto& ord = other->ordered;
-      ord.erase(std::remove_if(ord.begin(), ord.end(), [kf](const auto& e) { return e.first == kf; }), ord.end());
+      RebuildOrdered(other);
     }
   }
-  kf->connections = counts;
-  kf->ordered.clear();
-  KeyFrame* best = nullptr;
-  int best_weight = 0;
-  for (const auto& [other, w] : counts) {
-    if (w > best_weight || (w == best_weight && best != nullptr && other->id() < best->id())) {
-      best = other;
-      best_weight = w;
-    }
-    if (w >= kCovisibilityMinWeight) kf->ordered.emplace_back(other, w);
-  }
-  if (kf->ordered.empty() && best != nullptr) kf->ordered.emplace_back(best, best_weight);
-  // Deterministic order: weight descending, then id ascending (unordered_map iteration order is not).
-  auto by_weight = [](const std::pair<KeyFrame*, int>& x, const std::pair<KeyFrame*, int>& y) {
-    return x.second != y.second ? x.second > y.second : x.first->id() < y.first->id();
-  };
-  std::sort(kf->ordered.begin(), kf->ordered.end(), by_weight);
-  // Reverse edges: the neighbour's weight to kf changes too.
-  for (const auto& [other, w] : counts) {
+  kf->connections = std::move(counts);
+  RebuildOrdered(kf);
+  for (const auto& [other, w] : kf->connections) {
     other->connections[kf] = w;
-    auto& ord = other->ordered;
-    ord.erase(std::remove_if(ord.begin(), ord.end(), [kf](const auto& e) { return e.first == kf; }), ord.end());
-    if (w >= kCovisibilityMinWeight || ord.empty()) {
-      ord.emplace_back(kf, w);
-      std::sort(ord.begin(), ord.end(), by_weight);
-    }
+    RebuildOrdered(other);
   }
 }
 

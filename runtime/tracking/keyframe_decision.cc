@@ -13,7 +13,9 @@ Status KeyFrameDecisionOptions::Validate() const {
   if (!(ref_ratio > 0 && ref_ratio <= 1)) {
     return Status::InvalidArgument("keyframes.ref_ratio: expected in (0, 1], got " + std::to_string(ref_ratio));
   }
-  if (min_inliers < 0) return Status::InvalidArgument("keyframes.min_inliers: expected >= 0");
+  if (min_inliers < 0) {
+    return Status::InvalidArgument("keyframes.min_inliers: expected >= 0, got " + std::to_string(min_inliers));
+  }
   return Status::Ok();
 }
 
