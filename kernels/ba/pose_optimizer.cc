@@ -124,26 +124,29 @@ Result<PoseOptimizerResult> OptimizePose(const PoseOptimizerOptions& o, Camera* 
                                          std::vector<PoseObservation>* observations) {
   ATTSLAM_CHECK(camera != nullptr && observations != nullptr);
   ATTSLAM_RETURN_IF_ERROR(o.Validate());
-  {
-    Problem check;  // reuse the problem validation for the camera and the observations
-    check.model = CameraModel::kPinhole;
-    check.cameras = {*camera};
-    check.cameras[0].fixed = false;
-    for (std::size_t i = 0; i < observations->size(); ++i) {
-      const PoseObservation& po = (*observations)[i];
-      if (!po.p_w.allFinite())
-        return Status::InvalidArgument("observation " + std::to_string(i) + ": point not finite");
-      Observation ob;
-      ob.camera = 0;
-      ob.point = 0;
-      ob.uv = po.uv;
-      ob.information = po.information;
-      ob.weight = po.weight;
-      check.observations.push_back(ob);
+  // Validated in place (tracking calls this every frame: no allocation on the success path).
+  if (observations->empty()) return Status::InvalidArgument("pose optimisation: no observations");
+  const auto& k = camera->intrinsics;
+  if (!(std::isfinite(k[0]) && std::isfinite(k[1]) && std::isfinite(k[2]) && std::isfinite(k[3]) && k[0] > 0 &&
+        k[1] > 0)) {
+    return Status::InvalidArgument("pose optimisation: intrinsics (fx, fy, cx, cy) must be finite with fx, fy > 0");
+  }
+  if (!camera->t_c_w.allFinite() || !camera->q_c_w.coeffs().allFinite() || camera->q_c_w.norm() < 1e-12) {
+    return Status::InvalidArgument("pose optimisation: the initial pose is not finite");
+  }
+  for (std::size_t i = 0; i < observations->size(); ++i) {
+    const PoseObservation& po = (*observations)[i];
+    if (!po.p_w.allFinite() || !po.uv.allFinite()) {
+      return Status::InvalidArgument("pose optimisation: observation " + std::to_string(i) + ": not finite");
     }
-    check.points.resize(1);
-    if (observations->empty()) return Status::InvalidArgument("pose optimisation: no observations");
-    ATTSLAM_RETURN_IF_ERROR(ValidateProblem(check).WithContext("pose optimisation"));
+    if (!(po.information > 0) || !std::isfinite(po.information)) {
+      return Status::InvalidArgument("pose optimisation: observation " + std::to_string(i) +
+                                     ": information must be finite and > 0");
+    }
+    if (!(po.weight >= 0) || !std::isfinite(po.weight)) {
+      return Status::InvalidArgument("pose optimisation: observation " + std::to_string(i) +
+                                     ": weight must be finite and >= 0");
+    }
   }
   std::vector<PoseObservation>& obs = *observations;
   const CameraState initial = CameraState::From(*camera);
