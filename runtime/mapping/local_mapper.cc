@@ -1,22 +1,17 @@
 #include "runtime/mapping/local_mapper.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
 
+#include "runtime/core/stopwatch.h"
 #include "runtime/geometry/triangulation.h"
 
 namespace attslam::mapping {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 constexpr double kChi2Mono = 5.991;  // 2 DoF, 95 %
 
@@ -46,7 +41,7 @@ LocalMapper::LocalMapper(const LocalMapperOptions& options, const Camera& camera
 LocalMapper::~LocalMapper() = default;
 
 void LocalMapper::Process(map::MappingMessage message, bool more_pending) {
-  const Clock::time_point t0 = Clock::now();
+  const SteadyClock::time_point t0 = SteadyClock::now();
   if (auto* init = std::get_if<map::InitialMapMessage>(&message)) {
     CreateInitialMap(*init);
   } else if (auto* kf = std::get_if<map::NewKeyFrameMessage>(&message)) {
@@ -137,7 +132,7 @@ void LocalMapper::CreateInitialMap(map::InitialMapMessage& message) {
   kernels::ba::SolverOptions solver = options_.local_ba.solver;
   solver.max_iterations = options_.initial_ba_iterations;
   solver.huber_delta = options_.local_ba.huber_delta;
-  const Clock::time_point tb = Clock::now();
+  const SteadyClock::time_point tb = SteadyClock::now();
   const Result<kernels::ba::SolverSummary> summary = bundle_adjuster_.Solve(solver, &problem_);
   stats_.ba_ms += MsSince(tb);
   if (summary.ok()) {
@@ -447,7 +442,7 @@ void LocalMapper::LocalBundleAdjustment(map::KeyFrame* kf) {
   }
 
   // ORB-SLAM's schedule, run stage by stage so tracking can interrupt between them.
-  const Clock::time_point tb = Clock::now();
+  const SteadyClock::time_point tb = SteadyClock::now();
   kernels::ba::SolverOptions first = options_.local_ba.solver;
   first.max_iterations = options_.local_ba.first_iterations;
   first.huber_delta = options_.local_ba.huber_delta;

@@ -24,7 +24,7 @@ constexpr int kGateChunk = 64;
 // The gate's mask scan reads byte k of a block as bits 8k..8k+7 of a word.
 static_assert(std::endian::native == std::endian::little, "the epipolar gate's mask scan assumes little-endian");
 
-// Bin of the rotation query_angle - ref_angle (degrees), rounded so that a rotation of 0 +- 6 degrees is bin 0.
+// Bin of the rotation query_angle - ref_angle (degrees), rounded so that a rotation within half a bin of 0 is bin 0.
 int RotationBin(float query_angle, float ref_angle, int bins) {
   double rot = std::fmod(static_cast<double>(query_angle) - static_cast<double>(ref_angle), 360.0);
   if (rot < 0.0) rot += 360.0;

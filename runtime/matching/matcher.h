@@ -7,10 +7,11 @@
 //     triangulation, fusion);
 //   * the ratio test compares the best to the second-best candidate distance: best < ratio * second;
 //   * the orientation check bins the angle difference (keypoint angle in the query image minus the reference
-//     angle; f2 minus f1 in the two-frame searches) into 30 bins of 12 degrees, bin b centred on 12 b degrees, and
+//     angle; f2 minus f1 in the two-frame searches) into 12 bins of 30 degrees, bin b centred on 30 b degrees, and
 //     keeps only matches in the three most populated bins (ORB-SLAM's ComputeThreeMaxima: the second and third
-//     only when they hold at least 10% of the first). ORB-SLAM's code scales by 1/30 instead of 30/360, so it
-//     effectively bins by 30 degrees into 13 bins; 12-degree bins are what its comments and HISTO_LENGTH intend;
+//     only when they hold at least 10% of the first). ORB-SLAM's code scales by 1/30 per degree, so it bins by 30
+//     degrees whatever HISTO_LENGTH says; we keep that width, which tolerates the orientation noise of real
+//     keypoints (12-degree bins dropped a third of the initialisation matches on fast-moving frames);
 //   * positions are undistorted pixels (FrameFeatures::undistorted), levels the pyramid levels of the keypoints.
 // A Matcher holds only scratch buffers and the Hamming kernels: one per thread, reused from call to call.
 #pragma once
@@ -103,7 +104,10 @@ class Matcher {
   std::uint32_t Distance(const std::uint8_t* a, const std::uint8_t* b) const { return hamming_.one(a, b); }
 
  private:
-  static constexpr int kRotationBins = 30;
+  // 30-degree bins: ORB-SLAM declares HISTO_LENGTH = 30 but bins with factor 1/30 per degree, so its histogram
+  // has 12 bins of 30 degrees. Narrower bins cut true matches whose orientation is noisy (measured: a third of
+  // the initialisation matches on fast-moving frames).
+  static constexpr int kRotationBins = 12;
 
   // Keeps the entries of rot_hist_ in the three most populated bins and calls undo(entry) for every other entry;
   // returns how many were undone.

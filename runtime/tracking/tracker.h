@@ -59,6 +59,7 @@ class MappingLink {
 
 struct TrackerOptions {
   OrbOptions orb;
+  int init_feature_factor = 5;  // features extracted while initialising, x orb.features (ORB-SLAM3: 5, ORB-SLAM2: 2)
   int init_min_features = 100;  // ORB-SLAM: more than 100 keypoints in both frames ...
   int init_min_matches = 100;   // ... and at least 100 matches
   double init_search_window = 100.0;
@@ -162,7 +163,7 @@ class Tracker {
   Camera camera_;
   MappingLink* link_;
   std::unique_ptr<frontend::FeatureExtractor> extractor_;
-  // ORB-SLAM extracts twice the features while initialising, so that enough level-0 matches exist.
+  // More features while initialising (init_feature_factor), so that enough level-0 matches exist.
   std::unique_ptr<frontend::FeatureExtractor> init_extractor_;
   matching::Matcher matcher_;
   KeyFrameDecision keyframe_decision_;
