@@ -1,7 +1,7 @@
 // Renders full-length synthetic sequences along real EuRoC trajectories (photo textures) and runs SLAM on each,
 // synchronously (1 thread) and with tracking and mapping threads (2), then prints one table.
 //
-//   slam_sequences --gt-dir ../shared/data/euroc_gt --textures ../shared/data/multiview/fountain-P11/images \
+//   slam_sequences --gt-dir ../shared/data/euroc_gt --textures ../shared/data/multiview/fountain-P11/images
 //                  --out out/slam_bench [--sequences V1_01_easy,V1_02_medium,...] [--threads 1,2]
 //
 // Sequences already rendered under OUT/<name>/sequence are reused (delete them to re-render). Each run writes its

@@ -3,5 +3,6 @@ target_sources(attslam_runtime PRIVATE
   association.cc
   evaluate.cc
   metrics.cc
+  saliency_metrics.cc
   stats.cc
 )

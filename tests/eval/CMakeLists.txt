@@ -17,3 +17,5 @@ if(TARGET attslam_cli)
   attslam_add_test(test_eval_cli_data SOURCES test_eval_cli_data.cc
     LIBS attslam_cli attslam::runtime nlohmann_json::nlohmann_json LABELS "unit;data")
 endif()
+attslam_add_test(test_eval_saliency_metrics SOURCES test_saliency_metrics.cc LIBS attslam::runtime LABEL unit)
+attslam_add_test(test_eval_saliency_metrics_data SOURCES test_saliency_metrics_data.cc LIBS attslam::runtime LABEL data)
