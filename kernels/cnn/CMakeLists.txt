@@ -3,7 +3,9 @@
 # is picked at run time from CpuFeatures (VNNI over AVX2, dotprod over NEON).
 target_sources(attslam_kernels PRIVATE
   cnn_f32.cc
+  model_file.cc
   qu8_conv_scalar.cc
+  safetensors.cc
   salnavnet.cc
   salnavnet_q8.cc
 )

@@ -8,6 +8,7 @@ add_library(attslam_cli STATIC
   cmd_orb.cc
   cmd_ba.cc
   cmd_run.cc
+  cmd_model.cc
 )
 target_link_libraries(attslam_cli PUBLIC attslam::runtime PRIVATE nlohmann_json::nlohmann_json attslam_warnings)
 target_compile_definitions(attslam_cli PRIVATE

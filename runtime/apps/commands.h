@@ -23,4 +23,7 @@ int RunBa(const ArgList& args);
 CommandSpec RunCommandSpec();
 int RunRun(const ArgList& args);
 
+CommandSpec ModelCommandSpec();
+int RunModel(const ArgList& args);
+
 }  // namespace attslam::cli

@@ -22,6 +22,7 @@ std::vector<Command> AllCommands() {
       {&OrbCommandSpec, &RunOrb},
       {&BaCommandSpec, &RunBa},
       {&RunCommandSpec, &RunRun},
+      {&ModelCommandSpec, &RunModel},
   };
 }
 

@@ -2,3 +2,4 @@
 attslam_add_test(test_apps_cli SOURCES cli_test.cc LIBS attslam_cli)
 target_compile_definitions(test_apps_cli PRIVATE ATTSLAM_BINARY="$<TARGET_FILE:attslam>")
 add_dependencies(test_apps_cli attslam)
+attslam_add_test(test_apps_model_cli SOURCES model_cli_test.cc LIBS attslam_cli LABEL unit)

@@ -1,0 +1,61 @@
+// `attslam model` in-process: quantise a small random f32 model on written PNG frames, reload the int8 result, and
+// the exit codes of bad invocations.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "kernels/cnn/model_file.h"
+#include "runtime/apps/cli.h"
+#include "runtime/apps/commands.h"
+#include "runtime/io/image.h"
+
+namespace attslam::cli {
+namespace {
+
+namespace cnn = kernels::cnn;
+namespace fs = std::filesystem;
+
+int RunModelCli(const std::vector<std::string>& argv) {
+  const CommandSpec spec = ModelCommandSpec();
+  Result<ArgList> args = ArgList::Parse(spec, argv);
+  if (!args.ok()) return kExitUsage;
+  return RunModel(*args);
+}
+
+TEST(ModelCli, QuantizesOnAFolderOfFramesAndReportsInfo) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "attslam_model_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "frames");
+  cnn::NetworkConfig c;
+  c.height = 32, c.width = 48, c.width_multiplier = 0.125f;
+  const std::string f32 = (dir / "f32.safetensors").string(), q8 = (dir / "q8.safetensors").string();
+  ASSERT_TRUE(cnn::SaveModelF32(f32, c, cnn::RandomNetworkWeights(c, 7)).ok());
+  cv::RNG rng(3);
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat img(40, 60, CV_8UC3);  // not the network size: the command resizes
+    rng.fill(img, cv::RNG::UNIFORM, 0, 256);
+    ASSERT_TRUE(io::WritePng(dir / "frames" / ("f" + std::to_string(i) + ".png"), img).ok());
+  }
+  EXPECT_EQ(RunModelCli({"info", f32}), kExitOk);
+  EXPECT_EQ(RunModelCli({"quantize", f32, "--calib", (dir / "frames").string(), "--out", q8}), kExitOk);
+  const auto m = cnn::LoadModelQ8(q8);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  ASSERT_TRUE(m->ranges.has_value());
+  for (int i = 0; i + 1 < cnn::kNumConvs; ++i) EXPECT_GT(m->ranges->max_out[i], 0.0f) << i;
+  EXPECT_EQ(m->config.width, 48);
+  EXPECT_EQ(RunModelCli({"info", q8, "--json"}), kExitOk);
+
+  EXPECT_EQ(RunModelCli({"quantize", q8, "--calib", (dir / "frames").string(), "--out", q8 + "2"}), kExitFailure);
+  EXPECT_EQ(RunModelCli({"quantize", f32, "--out", q8}), kExitUsage);
+  EXPECT_EQ(RunModelCli({"quantize", f32, "--calib", (dir / "none").string(), "--out", q8}), kExitFailure);
+  EXPECT_EQ(RunModelCli({"inspect", f32}), kExitUsage);
+  EXPECT_EQ(RunModelCli({"info", (dir / "absent.safetensors").string()}), kExitFailure);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace attslam::cli
