@@ -1,0 +1,84 @@
+// Tracking allocates nothing per frame once warmed up: on a frame that makes no keyframe and follows one that
+// made none (so no new snapshot arrives), Track() must not call operator new.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <new>
+#include <vector>
+
+#include "runtime/core/camera.h"
+#include "runtime/io/sequence.h"
+#include "runtime/slam/system.h"
+#include "runtime/synth/synthesize.h"
+
+namespace {
+// Counts operator new calls while armed (this test binary only).
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace attslam::slam {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(TrackingAllocation, WarmFramesWithoutKeyFramesDoNotAllocate) {
+  const fs::path dir = fs::temp_directory_path() / ("attslam_alloc_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  synth::SynthOptions so;
+  so.out = dir / "sequence";
+  so.duration_s = 8.0;
+  ASSERT_TRUE(synth::Synthesize(so).ok());
+  Result<io::Sequence> seq = io::OpenSequence(so.out);
+  ASSERT_TRUE(seq.ok()) << seq.status().ToString();
+  Result<Camera> camera = Camera::Create(seq->camera);
+  ASSERT_TRUE(camera.ok());
+  std::vector<cv::Mat> images;
+  for (std::size_t i = 0; i < seq->frames.size(); ++i) images.push_back(seq->LoadImage(i).value());
+
+  SystemOptions options;
+  options.threads = 1;
+  Result<std::unique_ptr<System>> system = System::Create(options, *camera);
+  ASSERT_TRUE(system.ok()) << system.status().ToString();
+  int checked = 0, allocating = 0;
+  long keyframe_allocations = 0;  // keyframes do allocate (their KeyFrameData): proves the counter counts
+  bool previous_keyframe = true;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const bool warm = i >= 40;  // buffers have grown to their working size
+    g_allocations = 0;
+    g_counting = warm;
+    Result<tracking::FrameResult> r = (*system)->ProcessFrame(images[i], static_cast<std::int64_t>(i),
+                                                              seq->frames[i].t_ns);
+    g_counting = false;
+    ASSERT_TRUE(r.ok());
+    if (warm && r->tracked && !r->keyframe && !previous_keyframe) {
+      ++checked;
+      if (g_allocations.load() != 0) {
+        ++allocating;
+        ADD_FAILURE() << "frame " << i << ": " << g_allocations.load() << " allocations";
+      }
+    }
+    if (warm && r->keyframe) keyframe_allocations += g_allocations.load();
+    previous_keyframe = r->keyframe;
+  }
+  EXPECT_GE(checked, 50);
+  EXPECT_EQ(allocating, 0);
+  EXPECT_GT(keyframe_allocations, 0);
+  (*system)->Finish();
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace attslam::slam
