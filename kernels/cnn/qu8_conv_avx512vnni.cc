@@ -43,20 +43,7 @@ void Tile(const QConvArgs& a, const PackedConv& w, int y, int x, int b) {
 void qu8s8_conv_relu__avx512vnni(const QConvArgs& a, const PackedConv& w) {
   ATTSLAM_CHECK(w.variant == QVariant::kAvx512Vnni && w.nr == 16);
   ATTSLAM_CHECK((a.out_u8 != nullptr) != (a.out_i32 != nullptr));
-  const int blocks = w.cout_pad / 16;
-  for (int y = 0; y < a.out_h; ++y) {
-    int b = 0;
-    for (; b + 2 <= blocks; b += 2) {
-      int x = 0;
-      for (; x + 4 <= a.out_w; x += 4) Tile<4, 2>(a, w, y, x, b);
-      for (; x < a.out_w; ++x) Tile<1, 2>(a, w, y, x, b);
-    }
-    for (; b < blocks; ++b) {
-      int x = 0;
-      for (; x + 4 <= a.out_w; x += 4) Tile<4, 1>(a, w, y, x, b);
-      for (; x < a.out_w; ++x) Tile<1, 1>(a, w, y, x, b);
-    }
-  }
+  ForEachTile<&Tile<4, 2>, &Tile<1, 2>, &Tile<4, 1>, &Tile<1, 1>>(a, w);
 }
 
 }  // namespace attslam::kernels::cnn

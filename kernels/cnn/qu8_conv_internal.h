@@ -24,6 +24,28 @@ inline void StoreTile(const QConvArgs& a, const PackedConv& w, int y, int x, int
   }
 }
 
+// The output walk every SIMD conv shares: per row, pairs of nr-channel blocks in tiles of 4 pixels then the
+// pixel tail, then the last single block the same way. Tile<NP, NB>(a, w, y, x, b) computes NP pixels from x and
+// NB blocks from b; passed as template arguments so the calls stay direct and inline.
+using TileFn = void (*)(const QConvArgs& a, const PackedConv& w, int y, int x, int b);
+template <TileFn kTile4x2, TileFn kTile1x2, TileFn kTile4x1, TileFn kTile1x1>
+inline void ForEachTile(const QConvArgs& a, const PackedConv& w) {
+  const int blocks = w.cout_pad / w.nr;
+  for (int y = 0; y < a.out_h; ++y) {
+    int b = 0;
+    for (; b + 2 <= blocks; b += 2) {
+      int x = 0;
+      for (; x + 4 <= a.out_w; x += 4) kTile4x2(a, w, y, x, b);
+      for (; x < a.out_w; ++x) kTile1x2(a, w, y, x, b);
+    }
+    for (; b < blocks; ++b) {
+      int x = 0;
+      for (; x + 4 <= a.out_w; x += 4) kTile4x1(a, w, y, x, b);
+      for (; x < a.out_w; ++x) kTile1x1(a, w, y, x, b);
+    }
+  }
+}
+
 inline std::uint32_t Load4(const std::uint8_t* p) {
   std::uint32_t u;
   std::memcpy(&u, p, 4);
