@@ -48,7 +48,6 @@ class StopOnSignal {
   StopOnSignal& operator=(const StopOnSignal&) = delete;
 
   const std::atomic<bool>* flag() const { return &stop_; }
-  bool stopped() const { return stop_.load(); }
 
  private:
   sigset_t set_{}, previous_{};

@@ -87,9 +87,7 @@ class LocalMapper {
   const MappingStats& stats() const { return stats_; }
   // Every keyframe of every map, culled ones flagged (call after the stage has stopped).
   std::vector<KeyFrameRecord> KeyFrames() const;
-  int current_map_id() const { return map_ ? map_->map_id() : -1; }
   int map_points() const { return map_ ? map_->NumGoodPoints() : 0; }
-  int map_keyframes() const { return map_ ? map_->NumGoodKeyFrames() : 0; }
 
  private:
   void CreateInitialMap(map::InitialMapMessage& message);

@@ -21,10 +21,9 @@ namespace attslam::slam {
 
 namespace {
 
-// The q-quantile by linear interpolation between order statistics (numpy's default).
-double Quantile(std::vector<double> v, double q) {
+// The q-quantile of sorted values by linear interpolation between order statistics (numpy's default).
+double Quantile(const std::vector<double>& v, double q) {
   if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
   const double pos = q * static_cast<double>(v.size() - 1);
   const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
   const std::size_t hi = std::min(lo + 1, v.size() - 1);
@@ -35,12 +34,13 @@ double Mean(const std::vector<double>& v) {
   return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 
-nlohmann::json TimeStats(const std::vector<double>& v) {
+nlohmann::json TimeStats(std::vector<double> v) {
+  std::sort(v.begin(), v.end());  // once, for every quantile
   return {{"mean", Mean(v)},
           {"median", Quantile(v, 0.5)},
           {"p90", Quantile(v, 0.9)},
           {"p99", Quantile(v, 0.99)},
-          {"max", v.empty() ? 0.0 : *std::max_element(v.begin(), v.end())}};
+          {"max", v.empty() ? 0.0 : v.back()}};
 }
 
 struct Outputs {

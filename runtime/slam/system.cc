@@ -33,8 +33,7 @@ class System::SyncLink final : public tracking::MappingLink {
   void Send(map::MappingMessage message) override { mapper_.Process(std::move(message), false); }
   bool TakeSnapshot(std::shared_ptr<const map::LocalMapSnapshot>* current) override {
     if (latest_ == nullptr) return false;
-    *current = std::move(latest_);
-    latest_.reset();
+    *current = std::move(latest_);  // leaves latest_ empty
     return true;
   }
   bool AcceptsKeyFrames() const override { return true; }
