@@ -4,6 +4,7 @@
 #   toolchains/install-deps.sh            build + tests + benchmarks
 #   toolchains/install-deps.sh --cross    also the aarch64 cross toolchain and qemu-user (ARM boards)
 #   toolchains/install-deps.sh --bench    also Ceres (bench-only reference for the BA solver)
+#   toolchains/install-deps.sh --torch    also PyTorch for quantized_models/tools (export, golden data, training)
 #   toolchains/install-deps.sh --dev      also clang-format, clang-tidy
 #
 # Runs apt-get as root, or through sudo when not root. Nothing is downloaded from anywhere but Debian's mirrors.
@@ -23,8 +24,9 @@ for arg in "$@"; do
   case "$arg" in
     --cross) packages+=(crossbuild-essential-arm64 qemu-user) ;;
     --bench) packages+=(libceres-dev) ;;
+    --torch) packages+=(python3-torch python3-numpy python3-pil) ;;
     --dev) packages+=(clang-format clang-tidy) ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "install-deps.sh: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done
