@@ -33,7 +33,7 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 if(NOT ATTSLAM_KERNELS_ONLY)
-  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d saliency)
   find_package(TBB REQUIRED)
   find_package(CHOLMOD REQUIRED)  # kernels/ba: on the host the BA kernel is part of the product
   find_package(nlohmann_json 3 REQUIRED)

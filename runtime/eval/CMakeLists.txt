@@ -3,6 +3,7 @@ target_sources(attslam_runtime PRIVATE
   association.cc
   evaluate.cc
   metrics.cc
+  saliency_eval.cc
   saliency_metrics.cc
   stats.cc
 )

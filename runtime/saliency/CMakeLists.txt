@@ -1,0 +1,3 @@
+target_sources(attslam_runtime PRIVATE
+  saliency_source.cc
+)

@@ -1,0 +1,104 @@
+#include "runtime/saliency/saliency_source.h"
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/saliency.hpp>
+
+#include "kernels/cnn/model_file.h"
+#include "runtime/eval/saliency_metrics.h"
+
+namespace attslam::saliency {
+namespace {
+
+namespace cnn = kernels::cnn;
+
+Status CheckFrame(const cv::Mat& frame, const std::string& who) {
+  if (frame.empty()) return Status::InvalidArgument(who + ": empty frame");
+  if (frame.type() != CV_8UC1 && frame.type() != CV_8UC3) {
+    return Status::InvalidArgument(who + ": expected an 8-bit gray or BGR frame (CV_8UC1 or CV_8UC3), got type " +
+                                   std::to_string(frame.type()) + " with " + std::to_string(frame.channels()) +
+                                   " channels");
+  }
+  return Status::Ok();
+}
+
+// Min-max normalisation of a float map to 0..255 (all zeros when the map is constant), as f32_minmax_to_u8.
+void MinMaxToU8(const cv::Mat& f32, cv::Mat& out) {
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(f32, &lo, &hi);
+  if (hi > lo) {
+    f32.convertTo(out, CV_8U, 255.0 / (hi - lo), -lo * 255.0 / (hi - lo));
+  } else {
+    out.create(f32.size(), CV_8UC1);
+    out.setTo(0);
+  }
+}
+
+}  // namespace
+
+Result<std::unique_ptr<SalNavNetSaliency>> SalNavNetSaliency::Load(const std::string& path, kernels::Isa isa) {
+  ATTSLAM_ASSIGN_OR_RETURN(cnn::SafetensorsFile file, cnn::ReadSafetensors(path));
+  ATTSLAM_ASSIGN_OR_RETURN(cnn::ModelHeader header, cnn::ReadModelHeader(file, path));
+  std::unique_ptr<SalNavNetSaliency> s(new SalNavNetSaliency());
+  s->config_ = header.config;
+  if (header.precision == "int8") {
+    ATTSLAM_ASSIGN_OR_RETURN(cnn::ModelQ8 m, cnn::ModelQ8FromSafetensors(file, path));
+    const cnn::QVariant v = cnn::BestQVariant(isa);
+    s->q8_ = std::make_unique<cnn::NetworkQ8>(m.config, m.weights, v);
+    s->name_ = "SalNavNet int8 (" + std::string(cnn::QVariantName(v)) + ")";
+  } else {
+    ATTSLAM_ASSIGN_OR_RETURN(cnn::ModelF32 m, cnn::ModelF32FromSafetensors(file, path));
+    s->f32_ = std::make_unique<cnn::NetworkF32>(m.config, std::move(m.weights));
+    s->name_ = "SalNavNet f32";
+  }
+  return s;
+}
+
+Status SalNavNetSaliency::Predict(const cv::Mat& frame, cv::Mat& map) {
+  ATTSLAM_RETURN_IF_ERROR(CheckFrame(frame, name_));
+  const cv::Mat* bgr = &frame;
+  if (frame.channels() == 1) {
+    cv::cvtColor(frame, bgr_, cv::COLOR_GRAY2BGR);
+    bgr = &bgr_;
+  }
+  // Area resampling to the network size, as SalEMA's pre-processing (cv2.INTER_AREA); the output is continuous.
+  cv::resize(*bgr, resized_, cv::Size(config_.width, config_.height), 0, 0, cv::INTER_AREA);
+  last_output_ = q8_ ? &q8_->Forward(resized_.data) : &f32_->Forward(resized_.data);
+  cnn::f32_resize_bilinear(*last_output_, frame.rows, frame.cols, frame_map_);
+  map.create(frame.size(), CV_8UC1);
+  cnn::f32_minmax_to_u8(frame_map_, map.ptr<std::uint8_t>());
+  return Status::Ok();
+}
+
+void SalNavNetSaliency::Reset() {
+  if (q8_) q8_->Reset();
+  if (f32_) f32_->Reset();
+}
+
+float SalNavNetSaliency::last_lambda() const { return q8_ ? q8_->last_lambda() : f32_->last_lambda(); }
+
+Status CenterBiasSaliency::Predict(const cv::Mat& frame, cv::Mat& map) {
+  ATTSLAM_RETURN_IF_ERROR(CheckFrame(frame, name()));
+  if (cached_.size() != frame.size()) MinMaxToU8(eval::CenterBiasMap(frame.size(), sigma_fraction_), cached_);
+  cached_.copyTo(map);
+  return Status::Ok();
+}
+
+struct SpectralResidualSaliency::Impl {
+  cv::Ptr<cv::saliency::StaticSaliencySpectralResidual> sr = cv::saliency::StaticSaliencySpectralResidual::create();
+  cv::Mat f32;
+};
+
+SpectralResidualSaliency::SpectralResidualSaliency() : impl_(std::make_unique<Impl>()) {}
+SpectralResidualSaliency::~SpectralResidualSaliency() = default;
+
+Status SpectralResidualSaliency::Predict(const cv::Mat& frame, cv::Mat& map) {
+  ATTSLAM_RETURN_IF_ERROR(CheckFrame(frame, name()));
+  // OpenCV's implementation works on a 64x64 gray copy and returns a CV_32F map at the frame size.
+  if (!impl_->sr->computeSaliency(frame, impl_->f32)) {
+    return Status::Internal(name() + ": OpenCV's computeSaliency failed");
+  }
+  MinMaxToU8(impl_->f32, map);
+  return Status::Ok();
+}
+
+}  // namespace attslam::saliency

@@ -1,0 +1,5 @@
+# tests for runtime/saliency (the shipped lite models live in quantized_models/salnavnet)
+attslam_add_test(test_saliency_sources SOURCES saliency_source_test.cc LIBS attslam::runtime LABEL unit)
+target_compile_definitions(test_saliency_sources PRIVATE ATTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+attslam_add_test(test_saliency_data SOURCES saliency_data_test.cc LIBS attslam::runtime LABEL data)
+target_compile_definitions(test_saliency_data PRIVATE ATTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
