@@ -38,12 +38,13 @@ target_sources(attslam_kernels PRIVATE
   synthetic_problem.cc
   internal/block_problem.cc
   internal/cholmod_factor.cc
+  internal/linearize_kernel_scalar.cc
   internal/lm_loop.cc
   internal/reduced_system.cc
   internal/schur_kernel_scalar.cc
   internal/structure.cc)
 if(ATTSLAM_ARCH_X86)
-  attslam_isa_sources(attslam_kernels avx2 internal/schur_kernel_avx2.cc)
+  attslam_isa_sources(attslam_kernels avx2 internal/schur_kernel_avx2.cc internal/linearize_kernel_avx2.cc)
 endif()
 # Neither TBB nor CHOLMOD appears in a public header of kernels/ba.
 target_link_libraries(attslam_kernels PRIVATE TBB::tbb CHOLMOD::CHOLMOD)

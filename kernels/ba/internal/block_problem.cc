@@ -7,14 +7,19 @@
 // damped inverse (V_j + D_j)^-1 and its step. No camera-point block matrix is stored: the elimination kernel
 // (schur_kernel.h, one build per ISA) forms the per-point terms while the point's Jacobians are hot in cache.
 // The big buffers are left uninitialised: every entry is written before it is read.
+//
+// Linearisation: the pinhole with compiled-in sizes runs the per-ISA kernel of linearize_kernel.h on a packed copy
+// of the cameras (refreshed when a step is accepted); BAL and the dynamic fallback run Model::LinearizeScaled.
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <atomic>
 #include <limits>
 #include <memory>
 #include <string>
+#include <type_traits>
 
 #include "kernels/ba/camera_models.h"
+#include "kernels/ba/internal/linearize_kernel.h"
 #include "kernels/ba/internal/linearized_problem.h"
 #include "kernels/ba/internal/parallel.h"
 #include "kernels/ba/internal/reduced_system.h"
@@ -32,11 +37,13 @@ template <class Model, int kC>
 class BlockProblem final : public LinearizedProblem {
  public:
   static constexpr int kStored = Model::kCamDim;  // what Model writes; kC reads it (== kStored or Dynamic)
+  static constexpr bool kPinholeKernel = std::is_same_v<Model, PinholeModel> && kC == 6;
   using Jc = Eigen::Matrix<double, 2, kC, Eigen::RowMajor>;
   using Jp = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
 
   BlockProblem(const Problem& p, Workspace* ws, const SolverOptions& o, const ParallelExecutor& exec, ReducedSystem* rs,
-               bool marginal_mode, SchurEliminateFn kernel)
+               bool marginal_mode, SchurEliminateFn kernel, LinearizePinholeFn linearize_pinhole,
+               EvaluatePinholeFn evaluate_pinhole)
       : s_(ws->structure),
         o_(o),
         exec_(exec),
@@ -44,6 +51,8 @@ class BlockProblem final : public LinearizedProblem {
         robust_{o.huber_delta},
         marginal_mode_(marginal_mode),
         kernel_(kernel),
+        linearize_pinhole_(linearize_pinhole),
+        evaluate_pinhole_(evaluate_pinhole),
         jc_(ws->jc),
         jp_(ws->jp),
         r_(ws->r),
@@ -89,6 +98,23 @@ class BlockProblem final : public LinearizedProblem {
       sc.index.assign(static_cast<std::size_t>(s.max_obs_per_point) * 2, 0);
     }
     partial_.assign(static_cast<std::size_t>(exec.num_slots()) * kPad, 0.0);
+    if constexpr (kPinholeKernel) {
+      packed_cams_.resize(cams_.size() * kPackedPinholeCamera);
+      for (int c = 0; c < static_cast<int>(cams_.size()); ++c) {
+        PackCamera(cams_[c], &packed_cams_[c * kPackedPinholeCamera]);
+      }
+      packed_cand_cams_ = packed_cams_;
+      lin_.point_begin = s.point_begin.data();
+      lin_.obs = s.obs.data();
+      lin_.obs_block = obs_block_.data();
+      lin_.point_role = role_.data();
+      lin_.huber_delta = o.huber_delta;
+      lin_.jc = jc_.data();
+      lin_.jp = jp_.data();
+      lin_.r = r_.data();
+      lin_.v = v_.data();
+      lin_.gp = gp_.data();
+    }
   }
 
   double Cost() override { return TotalCost(cams_, pts_); }
@@ -118,23 +144,48 @@ class BlockProblem final : public LinearizedProblem {
     for (int blk = 0; blk < static_cast<int>(s_.block_camera.size()); ++blk) {
       const int c = s_.block_camera[blk];
       Model::Plus(cams_[c], dc_.data() + blk * C, &cand_cams_[c]);
+      if constexpr (kPinholeKernel) PackCamera(cand_cams_[c], &packed_cand_cams_[c * kPackedPinholeCamera]);
     }
     std::fill(partial_.begin(), partial_.end(), 0.0);
-    exec_.For(NumPoints(), kPointGrain, [&](int begin, int end, int slot) {
-      double cost = 0.0, decrease = 0.0;
-      for (int j = begin; j < end; ++j) {
-        if (role_[j] == kPointSkip) continue;
-        if (Active(j)) {
-          BackSubstitutePoint(j);
-          const double* dp = &dp_[3 * j];
-          cand_pts_[j] = pts_[j] + Eigen::Map<const Eigen::Vector3d>(dp);
-          for (int i = 0; i < 3; ++i) decrease += dp[i] * (-gp_[3 * j + i] + dpd_[3 * j + i] * dp[i]);
+    if constexpr (kPinholeKernel) {
+      PinholeEvaluateInput ev;
+      ev.point_begin = s_.point_begin.data();
+      ev.obs = s_.obs.data();
+      ev.obs_block = obs_block_.data();
+      ev.point_role = role_.data();
+      ev.cameras = packed_cand_cams_.data();
+      ev.points = pts_.empty() ? nullptr : pts_[0].data();
+      ev.jc = jc_.data();
+      ev.jp = jp_.data();
+      ev.gp = gp_.data();
+      ev.vinv = vinv_.data();
+      ev.dpd = dpd_.data();
+      ev.dc = dc_.data();
+      ev.huber_delta = o_.huber_delta;
+      ev.dp = dp_.data();
+      ev.cand_points = cand_pts_.empty() ? nullptr : cand_pts_[0].data();
+      exec_.For(NumPoints(), kPointGrain, [&](int begin, int end, int slot) {
+        const PinholeEvaluateSums sums = evaluate_pinhole_(ev, begin, end);
+        partial_[slot * kPad] += sums.cost;
+        partial_[slot * kPad + 1] += sums.twice_decrease;
+      });
+    } else {
+      exec_.For(NumPoints(), kPointGrain, [&](int begin, int end, int slot) {
+        double cost = 0.0, decrease = 0.0;
+        for (int j = begin; j < end; ++j) {
+          if (role_[j] == kPointSkip) continue;
+          if (Active(j)) {
+            BackSubstitutePoint(j);
+            const double* dp = &dp_[3 * j];
+            cand_pts_[j] = pts_[j] + Eigen::Map<const Eigen::Vector3d>(dp);
+            for (int i = 0; i < 3; ++i) decrease += dp[i] * (-gp_[3 * j + i] + dpd_[3 * j + i] * dp[i]);
+          }
+          cost += PointCost(cand_cams_, cand_pts_, j);
         }
-        cost += PointCost(cand_cams_, cand_pts_, j);
-      }
-      partial_[slot * kPad] += cost;
-      partial_[slot * kPad + 1] += decrease;
-    });
+        partial_[slot * kPad] += cost;
+        partial_[slot * kPad + 1] += decrease;
+      });
+    }
     double cost = 0.0, twice_decrease = 0.0;
     for (int t = 0; t < exec_.num_slots(); ++t) {
       cost += partial_[t * kPad];
@@ -154,6 +205,7 @@ class BlockProblem final : public LinearizedProblem {
     // Fixed cameras and points are equal in both copies; the free ones of the new candidate are rewritten.
     std::swap(cams_, cand_cams_);
     std::swap(pts_, cand_pts_);
+    if constexpr (kPinholeKernel) std::swap(packed_cams_, packed_cand_cams_);
   }
 
   double GradientMaxNorm() const override {
@@ -217,6 +269,13 @@ class BlockProblem final : public LinearizedProblem {
   };
 
   int NumPoints() const { return static_cast<int>(pts_.size()); }
+  static void PackCamera(const CameraState& cs, double* d) {
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) d[3 * r + k] = cs.R(r, k);
+    }
+    for (int i = 0; i < 3; ++i) d[9 + i] = cs.t[i];
+    for (int i = 0; i < 4; ++i) d[12 + i] = cs.k[i];
+  }
   // Eliminated (free, observed, and in marginal mode seen at least twice): it has a step.
   bool Active(int j) const { return role_[j] == kPointEliminate; }
   Eigen::Map<const Jc> JcAt(int k) const { return Eigen::Map<const Jc>(&jc_[k * 2 * kStored], 2, s_.cam_dim); }
@@ -308,6 +367,11 @@ class BlockProblem final : public LinearizedProblem {
 
   Status RunElimination(double radius, bool linearize) {
     rs_.ZeroSlots();
+    if constexpr (kPinholeKernel) {
+      lin_.cameras = packed_cams_.data();
+      static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "points are read as 3 doubles each");
+      lin_.points = pts_.empty() ? nullptr : pts_[0].data();
+    }
     SchurInput in;
     in.cam_dim = s_.cam_dim;
     in.point_begin = s_.point_begin.data();
@@ -343,7 +407,11 @@ class BlockProblem final : public LinearizedProblem {
       for (int chunk = begin; chunk < end; chunk += kPointGrain) {
         const int chunk_end = std::min(end, chunk + kPointGrain);
         if (linearize) {
-          for (int j = chunk; j < chunk_end; ++j) LinearizePoint(j);
+          if constexpr (kPinholeKernel) {
+            linearize_pinhole_(lin_, chunk, chunk_end);
+          } else {
+            for (int j = chunk; j < chunk_end; ++j) LinearizePoint(j);
+          }
         }
         const int bad = kernel_(in, chunk, chunk_end, out);
         if (bad >= 0) bad_point.store(bad, std::memory_order_relaxed);
@@ -364,6 +432,8 @@ class BlockProblem final : public LinearizedProblem {
   Robust robust_;
   bool marginal_mode_;
   SchurEliminateFn kernel_;
+  LinearizePinholeFn linearize_pinhole_;
+  EvaluatePinholeFn evaluate_pinhole_;
   std::vector<CameraState> cams_, cand_cams_;
   std::vector<Eigen::Vector3d> pts_, cand_pts_;
   std::vector<double>& jc_;
@@ -379,6 +449,8 @@ class BlockProblem final : public LinearizedProblem {
   Eigen::VectorXd dc_;
   std::vector<Scratch> scratch_;
   std::vector<double> partial_;
+  std::vector<double> packed_cams_, packed_cand_cams_;  // pinhole kernels: cams_ / cand_cams_, packed
+  PinholeLinearizeInput lin_;
 };
 
 template <class Model>
@@ -387,10 +459,12 @@ std::unique_ptr<LinearizedProblem> Make(const Problem& p, Workspace* ws, const S
                                         const SchurKernels& kernels) {
   if (o.force_dynamic_block_sizes) {
     ATTSLAM_CHECK(ws->structure.cam_dim <= 16);  // the dynamic kernel's stack buffers (kMaxDynamicCameraDim)
-    return std::make_unique<BlockProblem<Model, Eigen::Dynamic>>(p, ws, o, exec, rs, marginal_mode, kernels.dynamic);
+    return std::make_unique<BlockProblem<Model, Eigen::Dynamic>>(p, ws, o, exec, rs, marginal_mode, kernels.dynamic,
+                                                                 kernels.linearize_pinhole, kernels.evaluate_pinhole);
   }
   const SchurEliminateFn fixed = Model::kCamDim == 6 ? kernels.c6 : kernels.c9;
-  return std::make_unique<BlockProblem<Model, Model::kCamDim>>(p, ws, o, exec, rs, marginal_mode, fixed);
+  return std::make_unique<BlockProblem<Model, Model::kCamDim>>(p, ws, o, exec, rs, marginal_mode, fixed,
+                                                                 kernels.linearize_pinhole, kernels.evaluate_pinhole);
 }
 
 }  // namespace

@@ -9,7 +9,9 @@
 // which is S = U - W V^-1 W' with W_a = J_a' P_a, written in residual space: the inner dimension of each block
 // product is 2 (the residual) instead of 3 (the point), and no C x 3 W block is formed. A fixed point adds only
 // J_a' J_a. Plain loops over compile-time sizes, no Eigen: the same source (schur_kernel_impl.h) is compiled once
-// per ISA, each copy in its own namespace, so no template instance is shared between ISAs.
+// per ISA, each copy in its own namespace, so no template instance is shared between ISAs. For C = 6 (the local
+// BA) the AVX2 build has intrinsic paths (diagonal terms and PairsOfPoint6) that keep J_a' N and the point's
+// -J_a' G_a columns in registers and take every scalar as a broadcast load.
 //
 // Layouts: J_a row-major 2 x C (row 0, then row 1), P_a row-major 2 x 3, V row-major 3 x 3 (symmetric); S blocks
 // column-major with leading dimension ld (kernels/ba/internal/structure.h).
@@ -17,6 +19,7 @@
 
 #include <cstdint>
 
+#include "kernels/ba/internal/linearize_kernel.h"
 #include "kernels/common/isa.h"
 
 namespace attslam::kernels::ba::internal {
@@ -76,10 +79,13 @@ struct SchurKernels {
   SchurEliminateFn c6 = &f64_schur_eliminate_2x3x6__scalar;
   SchurEliminateFn c9 = &f64_schur_eliminate_2x3x9__scalar;
   SchurEliminateFn dynamic = &f64_schur_eliminate_2x3xn__scalar;
+  LinearizePinholeFn linearize_pinhole = &f64_linearize_pinhole__scalar;  // linearize_kernel.h
+  EvaluatePinholeFn evaluate_pinhole = &f64_evaluate_pinhole__scalar;
 };
 
-// The kernels of `isa` (must be supported by this CPU). Float kernels: the ISA variants agree with the scalar
-// reference to rounding (FMA contraction), 1e-12 relative on S in the tests.
+// The kernels of `isa` (must be supported by this CPU): the eliminations and the pinhole linearisation. Float
+// kernels: the ISA variants agree with the scalar reference to rounding (FMA contraction), 1e-12 relative on S and
+// on the linearisation in the tests.
 SchurKernels SelectSchurKernels(Isa isa);
 
 }  // namespace attslam::kernels::ba::internal

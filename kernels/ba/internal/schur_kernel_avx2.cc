@@ -1,5 +1,7 @@
 // The per-point Schur elimination kernels compiled for avx2 (+FMA; this file alone gets -mavx2 -mfma). See
 // schur_kernel.h.
+#include <immintrin.h>
+
 #include <cstdint>
 
 #include "kernels/ba/internal/schur_kernel.h"

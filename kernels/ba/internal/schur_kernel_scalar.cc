@@ -28,7 +28,7 @@ SchurKernels SelectSchurKernels(Isa isa) {
 #if defined(__x86_64__)
     case Isa::kAvx2:
       return {Isa::kAvx2, &f64_schur_eliminate_2x3x6__avx2, &f64_schur_eliminate_2x3x9__avx2,
-              &f64_schur_eliminate_2x3xn__avx2};
+              &f64_schur_eliminate_2x3xn__avx2, &f64_linearize_pinhole__avx2, &f64_evaluate_pinhole__avx2};
 #endif
     default:  // scalar; NEON builds use the scalar source, which GCC vectorises for NEON at -O3
       return {};
