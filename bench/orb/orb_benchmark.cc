@@ -1,7 +1,8 @@
 // ORB extraction per frame on the 95 real EuRoC V1_01 frames (752x480; 1000 features, 8 levels, scale 1.2), one
 // thread: every ISA of our extractor and cv::ORB::detectAndCompute, in the same process. Each benchmark iteration
-// extracts one frame (cycling through them). Counters: keypoints per frame, and the median over one pass of the
-// frames of this variant and of cv::ORB measured right after it, with their ratio (the acceptance figure).
+// extracts one frame (cycling through them). Counters: keypoints per frame, and the medians over 3 passes in which
+// every frame goes through this variant and then cv::ORB, with the median over passes of their ratio (the
+// acceptance figure; frontend::ProfileOrbAgainstOpenCv).
 //
 //   ATTSLAM_SHARED_DATA=../shared/data build/release/bin/orb_benchmark --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
@@ -81,12 +82,15 @@ void BM_Attslam(benchmark::State& state, Isa isa) {
     benchmark::DoNotOptimize(f.descriptors.data());
   }
   state.counters["keypoints"] = static_cast<double>(keypoints) / static_cast<double>(std::max<std::size_t>(i, 1));
-  const double ours =
-      MedianMsOverFrames(set.frames, [&](const cv::Mat& im) { (void)attslam::frontend::ExtractOrb(*ex, im, &f); });
-  const double opencv = OpenCvMedianMs(set.frames);
-  state.counters["median_ms"] = ours;
-  state.counters["opencv_median_ms"] = opencv;
-  state.counters["ratio_vs_opencv"] = ours / opencv;
+  // Frame by frame alternately with cv::ORB, 3 passes: the median over passes of the ratio of medians.
+  auto c = attslam::frontend::ProfileOrbAgainstOpenCv(*ex, set.frames, 3);
+  if (!c.ok()) {
+    state.SkipWithError(c.status().ToString().c_str());
+    return;
+  }
+  state.counters["median_ms"] = c->ours.total.median_ms;
+  state.counters["opencv_median_ms"] = c->theirs.total.median_ms;
+  state.counters["ratio_vs_opencv"] = c->median_pass_ratio;
 }
 
 void BM_OpenCv(benchmark::State& state) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "kernels/common/status.h"
 
@@ -50,7 +51,7 @@ void QuadtreeDistributor::Split(int id, std::vector<int>* out) {
 }
 
 void QuadtreeDistributor::Distribute(const FastCandidate* candidates, int count, int min_x, int min_y, int max_x,
-                                     int max_y, int target, std::vector<int>* selected) {
+                                     int max_y, int target, std::vector<int>* selected, int keep) {
   selected->clear();
   if (count <= 0 || target <= 0) return;
   ATTSLAM_CHECK(max_x > min_x && max_y > min_y && count < (1 << 24));
@@ -137,13 +138,20 @@ void QuadtreeDistributor::Distribute(const FastCandidate* candidates, int count,
     alive_.insert(alive_.end(), next_.begin(), next_.end());
   }
 
+  winners_.clear();
   for (int id : alive_) {
     const Node& n = nodes_[static_cast<std::size_t>(id)];
     std::uint32_t best = 0;
     const Key* keys = buffer_[n.buffer].data();
     for (int i = n.begin; i < n.end; ++i) best = std::max(best, keys[i].rank);
-    selected->push_back(static_cast<int>((1u << 24) - 1 - (best & ((1u << 24) - 1))));
+    winners_.push_back(best);
   }
+  if (keep >= 0 && static_cast<int>(winners_.size()) > keep) {
+    // Ranks are distinct (they embed the index), so this selection does not depend on the sort's tie order.
+    std::nth_element(winners_.begin(), winners_.begin() + keep, winners_.end(), std::greater<>());
+    winners_.resize(static_cast<std::size_t>(keep));
+  }
+  for (std::uint32_t best : winners_) selected->push_back(static_cast<int>((1u << 24) - 1 - (best & ((1u << 24) - 1))));
   std::sort(selected->begin(), selected->end());
 }
 

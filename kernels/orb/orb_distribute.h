@@ -4,7 +4,8 @@
 // four (halves rounded up), until there are at least `target` nodes or no node can be split. When a full round of
 // splits would overshoot the target, nodes are split one at a time, the most populated first, stopping as soon as
 // the target is reached (so a level may end up to 3 nodes over it, as in ORB-SLAM). Each node then keeps its
-// candidate of highest score, the earliest in row-major order on ties. Pure scalar code: every ISA shares it.
+// candidate of highest score, the earliest in row-major order on ties; when more than `keep` nodes remain, only the
+// `keep` strongest of those winners (same order) are kept. Pure scalar code: every ISA shares it.
 #pragma once
 
 #include <cstdint>
@@ -22,9 +23,9 @@ struct FastCandidate {
 class QuadtreeDistributor {
  public:
   // Candidates must lie in [min_x, max_x) x [min_y, max_y). Writes the indices of the kept candidates, increasing,
-  // to *selected (cleared first).
+  // to *selected (cleared first). keep < 0 keeps every node's winner.
   void Distribute(const FastCandidate* candidates, int count, int min_x, int min_y, int max_x, int max_y, int target,
-                  std::vector<int>* selected);
+                  std::vector<int>* selected, int keep = -1);
 
  private:
   struct Node {
@@ -49,6 +50,7 @@ class QuadtreeDistributor {
   std::vector<int> alive_, next_;
   std::vector<char> dead_;
   std::vector<std::pair<int, int>> order_;  // (-count, id) of the nodes to split one at a time
+  std::vector<std::uint32_t> winners_;      // best key of each final node
 };
 
 }  // namespace attslam::kernels::orb

@@ -42,6 +42,9 @@ Status OrbExtractorOptions::Validate() const {
     return OutOfRange("patch_size", "31 (the ORB test pattern is defined for 31x31)", std::to_string(patch_size));
   }
   if (cell_size < 8 || cell_size > 512) return OutOfRange("cell_size", "8..512", std::to_string(cell_size));
+  if (!std::isfinite(regions_per_feature) || regions_per_feature < 1.0f || regions_per_feature > 8.0f) {
+    return OutOfRange("regions_per_feature", "a value in [1, 8]", std::to_string(regions_per_feature));
+  }
   return Status::Ok();
 }
 

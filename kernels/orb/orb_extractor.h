@@ -6,18 +6,23 @@
 //      cell_size px (ORB-SLAM's grid); a cell uses ini_fast, or min_fast where no pixel of the cell scores above
 //      ini_fast. A corner is a pixel whose score is above its cell's threshold and strictly above the thresholded
 //      scores of its 8 neighbours (non-maximum suppression across cell borders too).
-//   2. The quadtree (orb_distribute.h) keeps the strongest corner per region, n_l of them, where n_l follows
+//   2. The quadtree (orb_distribute.h) keeps the strongest corner per region, where the level's budget n_l follows
 //      ORB-SLAM's geometric series: n_0 = N (1 - 1/s) / (1 - (1/s)^L), n_l = n_0 / s^l rounded, the last level
-//      taking the remainder.
+//      taking the remainder. The tree is split into regions_per_feature * n_l regions and the n_l strongest region
+//      winners are kept: with exactly n_l regions (ORB-SLAM) every region must yield a corner, so untextured regions
+//      contribute corners at the fallback threshold that rarely match; twice as many regions still spreads the
+//      corners (on fountain-P11 they occupy 45% of the 30 px cells, cv::ORB's 26%) and lets weak regions lose to
+//      strong ones (epipolar-consistent matches +17%, see tests/frontend/orb_quality_test.cc).
 //   3. Orientation: atan2(m01, m10) of the intensity moments over the circular 31 px patch.
 //   4. The level is smoothed with a 7x7 Gaussian (sigma 2) and the 256 tests of the ORB pattern, rotated by the
 //      orientation, give the descriptor.
-// Differences from ORB-SLAM2, all deliberate: integer fixed-point resampling, smoothing and pattern rotation
-// (so SIMD paths match the reference bit for bit); NMS is done once over the level instead of per cell; the cell
-// fallback looks at the scores rather than at the corners that survive NMS; the quadtree stops only when no node
-// can be split (ORB-SLAM also stops when a round changes nothing) and breaks ties by position; level coordinates
-// map to level 0 through pixel centres, (x + 0.5) s - 0.5 (ORB-SLAM: x s); the descriptor is steered by the centroid
-// direction (m10, m01) / |m| rather than by cos and sin of the rounded angle.
+// Differences from ORB-SLAM2, all deliberate: the region oversubscription of step 2; the border edge_threshold = 31
+// of cv::ORB and the ORB paper (ORB-SLAM: 19; a band that adjacent views often do not share); integer fixed-point
+// resampling, smoothing and pattern rotation (so SIMD paths match the reference bit for bit); NMS is done once over the
+// level instead of per cell; the cell fallback looks at the scores rather than at the corners that survive NMS; the
+// quadtree stops only when no node can be split (ORB-SLAM also stops when a round changes nothing) and breaks ties by
+// position; level coordinates map to level 0 through pixel centres, (x + 0.5) s - 0.5 (ORB-SLAM: x s); the descriptor
+// is steered by the centroid direction (m10, m01) / |m| rather than by cos and sin of the rounded angle.
 //
 // All buffers belong to the extractor and are sized on the first frame of a given size: later frames of that
 // size do not allocate. An extractor is used by one thread at a time.
@@ -47,10 +52,12 @@ struct OrbExtractorOptions {
   int levels = 8;             // 1..16
   int ini_fast = 20;          // FAST threshold of a cell ...
   int min_fast = 7;           // ... and its fallback where nothing scores above ini_fast
-  int edge_threshold = 19;    // no keypoint closer than this to a level's border; >= 19 keeps every sample inside
+  int edge_threshold = 31;    // no keypoint closer than this to a level's border; >= 19 keeps every sample inside
   int patch_size = 31;        // the rBRIEF pattern and orientation patch are defined for 31 only
   int cell_size = 30;         // FAST grid cell, px
   bool two_threads = false;   // split the levels over the caller's thread and one worker
+  // Quadtree regions per kept corner, in [1, 8] (step 2 above); 1 is ORB-SLAM's quadtree.
+  float regions_per_feature = 2.0f;
 
   // Ok, or InvalidArgument naming the first field out of range and its accepted range.
   Status Validate() const;

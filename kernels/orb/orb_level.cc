@@ -119,12 +119,20 @@ void OrientStage(const OrbKernels& k, OrbLevel* L) {
   }
 }
 
-void BlurStage(const OrbKernels& k, OrbLevel* L) {
-  const int w = L->info.width, h = L->info.height;
+// |dx|, |dy| of a rotated test point (orb_pattern.h).
+constexpr int kBriefRadius = 19;
+
+// The descriptor reads the smoothed level within kBriefRadius of keypoints, which lie in [e, w - e) x [e, h - e):
+// only rows and columns within e - kBriefRadius of the border are smoothed. A column window that starts inside the
+// image reflects at its own edge, so it starts 3 px (the kernel radius) before the first column read.
+void BlurStage(const OrbKernels& k, const OrbExtractorOptions& o, OrbLevel* L) {
+  const int w = L->info.width, h = L->info.height, margin = o.edge_threshold - kBriefRadius;
+  const int x0 = std::max(0, margin - 3), x1 = std::min(w, w - margin + 3);
+  const int y0 = std::max(0, margin), y1 = std::min(h, h - margin);
   const std::uint8_t* rows[7];
-  for (int y = 0; y < h; ++y) {
-    for (int j = 0; j < 7; ++j) rows[j] = L->image + Reflect101(y + j - 3, h) * L->stride;
-    k.gauss7_row(rows, w, L->blur_tmp.data(), L->blurred.data() + y * L->blurred_stride);
+  for (int y = y0; y < y1; ++y) {
+    for (int j = 0; j < 7; ++j) rows[j] = L->image + Reflect101(y + j - 3, h) * L->stride + x0;
+    k.gauss7_row(rows, x1 - x0, L->blur_tmp.data(), L->blurred.data() + y * L->blurred_stride + x0);
   }
 }
 
@@ -197,8 +205,10 @@ void ProcessLevel(const OrbKernels& k, const OrbExtractorOptions& o, OrbLevel* L
 
   t0 = Clock::now();
   const int e = o.edge_threshold;
+  const int regions = static_cast<int>(std::lround(static_cast<double>(o.regions_per_feature) * L->info.budget));
   L->distributor.Distribute(L->candidates.data(), static_cast<int>(L->candidates.size()), e - 3, e - 3,
-                            L->info.width - e + 3, L->info.height - e + 3, L->info.budget, &L->selected);
+                            L->info.width - e + 3, L->info.height - e + 3, std::max(regions, L->info.budget),
+                            &L->selected, L->info.budget);
   t.distribute_ms = MsSince(t0);
   if (L->selected.empty()) return;
 
@@ -207,7 +217,7 @@ void ProcessLevel(const OrbKernels& k, const OrbExtractorOptions& o, OrbLevel* L
   t.orient_ms = MsSince(t0);
 
   t0 = Clock::now();
-  BlurStage(k, L);
+  BlurStage(k, o, L);
   t.blur_ms = MsSince(t0);
 
   t0 = Clock::now();

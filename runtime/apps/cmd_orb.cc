@@ -65,8 +65,8 @@ CommandSpec OrbCommandSpec() {
       "Extracts ORB features (ORB-SLAM's algorithm on the SIMD kernels of kernels/orb) from every .png/.jpg of\n"
       "IMAGE_DIR, R times after one untimed pass, and prints the mean and median milliseconds per frame with the\n"
       "time of each stage and the keypoint counts. --compare-opencv times cv::ORB::detectAndCompute with the same\n"
-      "features, levels, scale and FAST threshold in the same run; both then use one thread. The ISA is --isa, else\n"
-      "ATTSLAM_ISA, else the best this CPU runs.";
+      "features, levels, scale and FAST threshold in the same run, frame by frame alternately, both on one\n"
+      "thread; the ratio is also given per pass. The ISA is --isa, else ATTSLAM_ISA, else the best this CPU runs.";
   s.options = {
       {"features", "N", "features per frame", "1000"},
       {"levels", "L", "pyramid levels", "8"},
@@ -123,20 +123,26 @@ int RunOrb(const ArgList& args) {
     return kExitFailure;
   }
   const bool compare = args.Has("compare-opencv");
-  if (compare) cv::setNumThreads(1);
-  Result<frontend::OrbProfile> ours = frontend::ProfileOrb(**extractor, *frames, static_cast<int>(*repeat));
-  if (!ours.ok()) {
-    PrintError("orb", ours.status());
-    return kExitFailure;
-  }
-  std::optional<frontend::OrbProfile> theirs;
+  std::optional<frontend::OrbProfile> ours, theirs;
+  std::optional<frontend::OrbComparison> comparison;
   if (compare) {
-    Result<frontend::OrbProfile> cv_profile = frontend::ProfileOpenCvOrb(options, *frames, static_cast<int>(*repeat));
-    if (!cv_profile.ok()) {
-      PrintError("orb", cv_profile.status());
+    cv::setNumThreads(1);  // one core for cv::ORB too (its parallel_for would otherwise use every core)
+    Result<frontend::OrbComparison> c =
+        frontend::ProfileOrbAgainstOpenCv(**extractor, *frames, static_cast<int>(*repeat));
+    if (!c.ok()) {
+      PrintError("orb", c.status());
       return kExitFailure;
     }
-    theirs = *cv_profile;
+    comparison = *c;
+    ours = comparison->ours;
+    theirs = comparison->theirs;
+  } else {
+    Result<frontend::OrbProfile> p = frontend::ProfileOrb(**extractor, *frames, static_cast<int>(*repeat));
+    if (!p.ok()) {
+      PrintError("orb", p.status());
+      return kExitFailure;
+    }
+    ours = *p;
   }
   const cv::Size size = frames->front().size();
   if (args.Has("json")) {
@@ -152,9 +158,11 @@ int RunOrb(const ArgList& args) {
                         {"isa", kernels::IsaName(*isa)},
                         {"cpu_features", kernels::DescribeCpuFeatures()},
                         {"attslam", ProfileJson(*ours, true)}};
-    if (theirs) {
+    if (comparison) {
       j["opencv"] = ProfileJson(*theirs, false);
       j["median_ratio_vs_opencv"] = ours->total.median_ms / theirs->total.median_ms;
+      j["pass_ratios_vs_opencv"] = comparison->pass_ratios;
+      j["median_pass_ratio_vs_opencv"] = comparison->median_pass_ratio;
     }
     std::printf("%s\n", j.dump(2).c_str());
     return kExitOk;
@@ -164,9 +172,12 @@ int RunOrb(const ArgList& args) {
               static_cast<double>(options.scale_factor), options.two_threads ? "two threads" : "one thread",
               kernels::DescribeCpuFeatures().c_str());
   PrintProfile(*ours, true);
-  if (theirs) {
+  if (comparison) {
     PrintProfile(*theirs, false);
-    std::printf("median ratio attslam / cv::ORB: %.3f\n", ours->total.median_ms / theirs->total.median_ms);
+    std::printf("median ratio attslam / cv::ORB: %.3f over all frames; per pass:",
+                ours->total.median_ms / theirs->total.median_ms);
+    for (double r : comparison->pass_ratios) std::printf(" %.3f", r);
+    std::printf(" (median %.3f)\n", comparison->median_pass_ratio);
   }
   return kExitOk;
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <string>
+#include <utility>
 
 #include "runtime/frontend/orb_adapter.h"
 #include "runtime/io/image.h"
@@ -64,41 +66,129 @@ TimingStats Summarize(std::vector<double> s) {
   return t;
 }
 
-Result<OrbProfile> ProfileOrb(kernels::orb::OrbExtractor& extractor, const std::vector<cv::Mat>& frames, int repeat) {
-  OrbProfile p;
-  p.name = std::string("attslam ") + std::string(kernels::IsaName(extractor.isa()));
-  kernels::orb::OrbFeatures f;
-  for (const cv::Mat& im : frames) ATTSLAM_RETURN_IF_ERROR(ExtractOrb(extractor, im, &f));  // warm-up
+namespace {
+
+// Samples of one extractor, turned into an OrbProfile at the end.
+struct OursSamples {
   std::vector<double> total, pyr, fast, dist, orient, blur, desc;
   std::vector<int> counts;
-  const std::size_t levels = static_cast<std::size_t>(extractor.options().levels);
-  p.keypoints_per_level.assign(levels, 0.0);
+  std::vector<double> per_level;
+
+  void Add(const kernels::orb::OrbFeatures& f, double ms) {
+    total.push_back(ms);
+    pyr.push_back(f.timings.pyramid_ms);
+    fast.push_back(f.timings.fast_ms);
+    dist.push_back(f.timings.distribute_ms);
+    orient.push_back(f.timings.orient_ms);
+    blur.push_back(f.timings.blur_ms);
+    desc.push_back(f.timings.describe_ms);
+    counts.push_back(static_cast<int>(f.size()));
+    for (const auto& kp : f.keypoints) per_level[static_cast<std::size_t>(kp.level)] += 1.0;
+  }
+  OrbProfile Finish(std::string name) const {
+    OrbProfile p;
+    p.name = std::move(name);
+    p.frames = static_cast<int>(total.size());
+    p.keypoints_per_level = per_level;
+    for (double& c : p.keypoints_per_level) c /= std::max(1, p.frames);
+    p.total = Summarize(total);
+    p.pyramid = Summarize(pyr);
+    p.fast = Summarize(fast);
+    p.distribute = Summarize(dist);
+    p.orient = Summarize(orient);
+    p.blur = Summarize(blur);
+    p.describe = Summarize(desc);
+    CountKeypoints(counts, &p);
+    return p;
+  }
+};
+
+struct OpenCvSamples {
+  std::vector<double> total;
+  std::vector<int> counts;
+  std::vector<double> per_level;
+
+  void Add(const std::vector<cv::KeyPoint>& kps, double ms) {
+    total.push_back(ms);
+    counts.push_back(static_cast<int>(kps.size()));
+    for (const auto& kp : kps) {
+      if (kp.octave >= 0 && static_cast<std::size_t>(kp.octave) < per_level.size())
+        per_level[static_cast<std::size_t>(kp.octave)] += 1.0;
+    }
+  }
+  OrbProfile Finish() const {
+    OrbProfile p;
+    p.name = "cv::ORB";
+    p.frames = static_cast<int>(total.size());
+    p.keypoints_per_level = per_level;
+    for (double& c : p.keypoints_per_level) c /= std::max(1, p.frames);
+    p.total = Summarize(total);
+    CountKeypoints(counts, &p);
+    return p;
+  }
+};
+
+std::string OursName(const kernels::orb::OrbExtractor& extractor) {
+  return std::string("attslam ") + std::string(kernels::IsaName(extractor.isa()));
+}
+
+}  // namespace
+
+Result<OrbProfile> ProfileOrb(kernels::orb::OrbExtractor& extractor, const std::vector<cv::Mat>& frames, int repeat) {
+  kernels::orb::OrbFeatures f;
+  for (const cv::Mat& im : frames) ATTSLAM_RETURN_IF_ERROR(ExtractOrb(extractor, im, &f));  // warm-up
+  OursSamples s;
+  s.per_level.assign(static_cast<std::size_t>(extractor.options().levels), 0.0);
   for (int r = 0; r < repeat; ++r) {
     for (const cv::Mat& im : frames) {
       const auto t0 = Clock::now();
       ATTSLAM_RETURN_IF_ERROR(ExtractOrb(extractor, im, &f));
-      total.push_back(Ms(t0, Clock::now()));
-      pyr.push_back(f.timings.pyramid_ms);
-      fast.push_back(f.timings.fast_ms);
-      dist.push_back(f.timings.distribute_ms);
-      orient.push_back(f.timings.orient_ms);
-      blur.push_back(f.timings.blur_ms);
-      desc.push_back(f.timings.describe_ms);
-      counts.push_back(static_cast<int>(f.size()));
-      for (const auto& kp : f.keypoints) p.keypoints_per_level[static_cast<std::size_t>(kp.level)] += 1.0;
+      s.Add(f, Ms(t0, Clock::now()));
     }
   }
-  p.frames = static_cast<int>(total.size());
-  for (double& c : p.keypoints_per_level) c /= std::max(1, p.frames);
-  p.total = Summarize(total);
-  p.pyramid = Summarize(pyr);
-  p.fast = Summarize(fast);
-  p.distribute = Summarize(dist);
-  p.orient = Summarize(orient);
-  p.blur = Summarize(blur);
-  p.describe = Summarize(desc);
-  CountKeypoints(counts, &p);
-  return p;
+  return s.Finish(OursName(extractor));
+}
+
+Result<OrbComparison> ProfileOrbAgainstOpenCv(kernels::orb::OrbExtractor& extractor, const std::vector<cv::Mat>& frames,
+                                              int repeat) {
+  OrbComparison c;
+  try {
+    cv::Ptr<cv::ORB> orb = MakeOpenCvOrb(extractor.options());
+    kernels::orb::OrbFeatures f;
+    std::vector<cv::KeyPoint> kps;
+    cv::Mat desc;
+    for (const cv::Mat& im : frames) {  // warm-up
+      ATTSLAM_RETURN_IF_ERROR(ExtractOrb(extractor, im, &f));
+      orb->detectAndCompute(im, cv::noArray(), kps, desc);
+    }
+    const std::size_t levels = static_cast<std::size_t>(extractor.options().levels);
+    OursSamples ours;
+    OpenCvSamples theirs;
+    ours.per_level.assign(levels, 0.0);
+    theirs.per_level.assign(levels, 0.0);
+    for (int r = 0; r < repeat; ++r) {
+      std::vector<double> ours_pass, theirs_pass;
+      for (const cv::Mat& im : frames) {
+        auto t0 = Clock::now();
+        ATTSLAM_RETURN_IF_ERROR(ExtractOrb(extractor, im, &f));
+        const double ours_ms = Ms(t0, Clock::now());
+        t0 = Clock::now();
+        orb->detectAndCompute(im, cv::noArray(), kps, desc);
+        const double theirs_ms = Ms(t0, Clock::now());
+        ours.Add(f, ours_ms);
+        theirs.Add(kps, theirs_ms);
+        ours_pass.push_back(ours_ms);
+        theirs_pass.push_back(theirs_ms);
+      }
+      c.pass_ratios.push_back(Summarize(ours_pass).median_ms / Summarize(theirs_pass).median_ms);
+    }
+    c.ours = ours.Finish(OursName(extractor));
+    c.theirs = theirs.Finish();
+    c.median_pass_ratio = Summarize(c.pass_ratios).median_ms;
+  } catch (const cv::Exception& e) {
+    return Status::Internal(std::string("cv::ORB failed: ") + e.what());
+  }
+  return c;
 }
 
 cv::Ptr<cv::ORB> MakeOpenCvOrb(const kernels::orb::OrbExtractorOptions& o) {
@@ -108,36 +198,24 @@ cv::Ptr<cv::ORB> MakeOpenCvOrb(const kernels::orb::OrbExtractorOptions& o) {
 
 Result<OrbProfile> ProfileOpenCvOrb(const kernels::orb::OrbExtractorOptions& options,
                                     const std::vector<cv::Mat>& frames, int repeat) {
-  OrbProfile p;
-  p.name = "cv::ORB";
   try {
     cv::Ptr<cv::ORB> orb = MakeOpenCvOrb(options);
     std::vector<cv::KeyPoint> kps;
     cv::Mat desc;
     for (const cv::Mat& im : frames) orb->detectAndCompute(im, cv::noArray(), kps, desc);  // warm-up
-    std::vector<double> total;
-    std::vector<int> counts;
-    p.keypoints_per_level.assign(static_cast<std::size_t>(options.levels), 0.0);
+    OpenCvSamples s;
+    s.per_level.assign(static_cast<std::size_t>(options.levels), 0.0);
     for (int r = 0; r < repeat; ++r) {
       for (const cv::Mat& im : frames) {
         const auto t0 = Clock::now();
         orb->detectAndCompute(im, cv::noArray(), kps, desc);
-        total.push_back(Ms(t0, Clock::now()));
-        counts.push_back(static_cast<int>(kps.size()));
-        for (const auto& kp : kps) {
-          if (kp.octave >= 0 && kp.octave < options.levels)
-            p.keypoints_per_level[static_cast<std::size_t>(kp.octave)] += 1.0;
-        }
+        s.Add(kps, Ms(t0, Clock::now()));
       }
     }
-    p.frames = static_cast<int>(total.size());
-    for (double& c : p.keypoints_per_level) c /= std::max(1, p.frames);
-    p.total = Summarize(total);
-    CountKeypoints(counts, &p);
+    return s.Finish();
   } catch (const cv::Exception& e) {
     return Status::Internal(std::string("cv::ORB failed: ") + e.what());
   }
-  return p;
 }
 
 }  // namespace attslam::frontend

@@ -43,4 +43,16 @@ cv::Ptr<cv::ORB> MakeOpenCvOrb(const kernels::orb::OrbExtractorOptions& options)
 Result<OrbProfile> ProfileOpenCvOrb(const kernels::orb::OrbExtractorOptions& options,
                                     const std::vector<cv::Mat>& frames, int repeat);
 
+// Both side by side: after one untimed pass of each, `repeat` passes in which every frame goes through our
+// extractor and then through cv::ORB::detectAndCompute (so load changes hit both alike), each call timed the same
+// way. The acceptance figure is median_pass_ratio: the median over passes of (our median / cv::ORB's median).
+// Set cv::setNumThreads(1) before calling for one core.
+struct OrbComparison {
+  OrbProfile ours, theirs;
+  std::vector<double> pass_ratios;
+  double median_pass_ratio = 0;
+};
+Result<OrbComparison> ProfileOrbAgainstOpenCv(kernels::orb::OrbExtractor& extractor, const std::vector<cv::Mat>& frames,
+                                              int repeat);
+
 }  // namespace attslam::frontend

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -132,6 +134,24 @@ TEST(OrbProfile, ProfilesOursAndOpenCvOnTheSameFrames) {
   EXPECT_EQ(theirs->frames, 2);
   EXPECT_GT(theirs->keypoints_mean, 100.0);
   EXPECT_EQ(Summarize({3.0, 1.0, 2.0, 10.0}).median_ms, 2.5);
+}
+
+TEST(OrbProfile, ComparesOursAndOpenCvFrameByFrame) {
+  const std::vector<cv::Mat> frames = {Scene(400, 300, 1), Scene(400, 300, 2), Scene(400, 300, 3)};
+  kernels::orb::OrbExtractorOptions o;
+  o.features = 300;
+  auto ex = std::move(OrbExtractor::Create(o, Isa::kScalar)).value();
+  Result<OrbComparison> c = ProfileOrbAgainstOpenCv(*ex, frames, 3);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->ours.frames, 9);
+  EXPECT_EQ(c->theirs.frames, 9);
+  ASSERT_EQ(c->pass_ratios.size(), 3u);
+  std::vector<double> sorted = c->pass_ratios;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(c->median_pass_ratio, sorted[1]);
+  EXPECT_GT(c->median_pass_ratio, 0.0);
+  EXPECT_GE(c->ours.keypoints_min, 250);
+  EXPECT_GT(c->theirs.keypoints_mean, 100.0);
 }
 
 }  // namespace

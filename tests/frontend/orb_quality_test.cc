@@ -1,13 +1,14 @@
 // Extraction quality on real images, against cv::ORB with the same feature count:
 // - fountain-P11 (Strecha et al.), adjacent views downscaled to 752 px wide: matches (Hamming, ratio 0.8 and
 //   cross-check) that agree with the ground-truth epipolar geometry (Sampson distance below 2 px), over the 10
-//   adjacent pairs. The issue asks for at least cv::ORB's count; ORB-SLAM's quadtree spreads features into the
-//   weakly textured walls and ground and reaches about 80% of it (1607 vs 1986 when this was written; keeping the
-//   strongest per level instead gives 2010 with the same pyramid and descriptors), so this guards against a
-//   regression below 75% and prints both counts.
+//   adjacent pairs, at least cv::ORB's count (issue 4), with at least cv::ORB's coverage (30 px cells holding a
+//   keypoint). ORB-SLAM's exact quadtree (regions_per_feature 1, edge_threshold 19) reached 1621 vs 1986: with one
+//   region per kept corner, untextured regions must contribute corners at the fallback threshold; the defaults
+//   (2 regions per corner, border 31) give 2141 with coverage 0.45 vs cv::ORB's 0.26.
 // - EuRoC V1_01 frames through the cv::Mat adapter: at least 95% of the 1000 requested features.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -77,6 +78,18 @@ std::vector<std::pair<int, int>> Match(const cv::Mat& a, const cv::Mat& b) {
   return m;
 }
 
+// Fraction of the cell x cell px cells of an image of w x h that hold at least one of `pts`.
+double Coverage(const std::vector<cv::Point2f>& pts, int w, int h, int cell) {
+  const int cx = (w + cell - 1) / cell, cy = (h + cell - 1) / cell;
+  std::vector<char> hit(static_cast<std::size_t>(cx * cy), 0);
+  for (const cv::Point2f& p : pts) {
+    const int x = std::clamp(static_cast<int>(p.x) / cell, 0, cx - 1),
+              y = std::clamp(static_cast<int>(p.y) / cell, 0, cy - 1);
+    hit[static_cast<std::size_t>(y * cx + x)] = 1;
+  }
+  return static_cast<double>(std::count(hit.begin(), hit.end(), 1)) / static_cast<double>(hit.size());
+}
+
 // Matches whose Sampson distance to the ground-truth epipolar geometry of (a, b) is below 2 px.
 int EpipolarInliers(const View& a, const View& b, const std::vector<cv::Point2f>& pa,
                     const std::vector<cv::Point2f>& pb, const std::vector<std::pair<int, int>>& matches) {
@@ -97,10 +110,9 @@ int EpipolarInliers(const View& a, const View& b, const std::vector<cv::Point2f>
   return inliers;
 }
 
-// Issue 4 asks for at least cv::ORB's count of epipolar-consistent matches. We are not there (ORB-SLAM's quadtree
-// spreads features into weak texture; 1608 vs 1986 when this was written), so this asserts a regression floor of
-// 75% and prints both counts; raising the floor to 100% is the open part of the issue.
-TEST(OrbQuality, FountainEpipolarMatchesRegressionFloorAgainstOpenCvOrb) {
+// Issue 4: at least cv::ORB's count of epipolar-consistent matches with the same feature count, without giving up
+// the spread of ORB-SLAM's quadtree.
+TEST(OrbQuality, FountainEpipolarMatchesAtLeastOpenCvOrbWithWiderCoverage) {
   ATTSLAM_REQUIRE_SHARED_DATA(root, "multiview/fountain-P11");
   std::ifstream cams(root / "cameras_world_to_cam.txt");
   ASSERT_TRUE(cams.good());
@@ -142,6 +154,13 @@ TEST(OrbQuality, FountainEpipolarMatchesRegressionFloorAgainstOpenCvOrb) {
   }
   ASSERT_EQ(views.size(), 11u);
   int ours_total = 0, cv_total = 0;
+  double ours_cover = 0, cv_cover = 0;
+  for (const View& v : views) {
+    ours_cover += Coverage(v.ours_pts, v.image.cols, v.image.rows, 30) / static_cast<double>(views.size());
+    cv_cover += Coverage(v.cv_pts, v.image.cols, v.image.rows, 30) / static_cast<double>(views.size());
+  }
+  std::printf("fountain coverage (30 px cells holding a keypoint, mean over views): attslam %.3f, cv::ORB %.3f\n",
+              ours_cover, cv_cover);
   for (std::size_t i = 0; i + 1 < views.size(); ++i) {
     const View &a = views[i], &b = views[i + 1];
     const int ours = EpipolarInliers(a, b, a.ours_pts, b.ours_pts, Match(a.ours_desc, b.ours_desc));
@@ -154,7 +173,8 @@ TEST(OrbQuality, FountainEpipolarMatchesRegressionFloorAgainstOpenCvOrb) {
   std::printf("fountain adjacent pairs total: attslam %d, cv::ORB %d\n", ours_total, cv_total);
   RecordProperty("attslam_inliers", ours_total);
   RecordProperty("opencv_inliers", cv_total);
-  EXPECT_GE(ours_total, 0.75 * cv_total);
+  EXPECT_GE(ours_total, cv_total);
+  EXPECT_GE(ours_cover, cv_cover);
   EXPECT_GT(ours_total, 1000);  // real matching, not an empty comparison
 }
 

@@ -101,6 +101,31 @@ TEST(Quadtree, EachRegionKeepsItsStrongestCandidate) {
   for (int i : sel) EXPECT_EQ(c[static_cast<std::size_t>(i)].score, 200);
 }
 
+TEST(Quadtree, KeepKeepsTheStrongestRegionWinners) {
+  // Split into 2N regions, keep N: exactly the N strongest of the 2N winners (ties: earlier index first).
+  QuadtreeDistributor d;
+  for (unsigned seed = 0; seed < 4; ++seed) {
+    const auto c = RandomCandidates(3000, 714, 442, seed);
+    std::vector<int> all, kept;
+    d.Distribute(c.data(), 3000, 0, 0, 714, 442, 434, &all);
+    d.Distribute(c.data(), 3000, 0, 0, 714, 442, 434, &kept, 217);
+    ASSERT_GT(all.size(), 217u);
+    std::vector<int> expected = all;
+    std::stable_sort(expected.begin(), expected.end(), [&](int a, int b) {
+      return c[static_cast<std::size_t>(a)].score > c[static_cast<std::size_t>(b)].score;
+    });
+    expected.resize(217);
+    std::sort(expected.begin(), expected.end());
+    EXPECT_EQ(kept, expected) << seed;
+  }
+  // keep at or above the node count changes nothing.
+  const auto c = RandomCandidates(500, 300, 200, 7);
+  std::vector<int> a, b;
+  d.Distribute(c.data(), 500, 0, 0, 300, 200, 50, &a);
+  d.Distribute(c.data(), 500, 0, 0, 300, 200, 50, &b, 1000);
+  EXPECT_EQ(a, b);
+}
+
 TEST(Quadtree, IsDeterministicAndReusable) {
   QuadtreeDistributor d;
   const auto big = RandomCandidates(5000, 714, 442, 9), small = RandomCandidates(300, 100, 80, 10);

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -29,8 +30,12 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace attslam::kernels::orb {
 namespace {
@@ -71,6 +76,7 @@ TEST(OrbOptions, ValidateNamesTheField) {
       {[](OrbExtractorOptions& o) { o.edge_threshold = 10; }, "edge_threshold"},
       {[](OrbExtractorOptions& o) { o.patch_size = 21; }, "patch_size"},
       {[](OrbExtractorOptions& o) { o.cell_size = 2; }, "cell_size"},
+      {[](OrbExtractorOptions& o) { o.regions_per_feature = 0.5f; }, "regions_per_feature"},
   };
   EXPECT_TRUE(OrbExtractorOptions{}.Validate().ok());
   for (const Case& c : cases) {
@@ -104,7 +110,9 @@ TEST(OrbOptions, FeaturesPerLevelFollowOrbSlamsGeometricSeries) {
 }
 
 TEST(OrbExtract, BadImagesGiveClearErrors) {
-  auto ex = Make(Isa::kScalar);
+  OrbExtractorOptions o;
+  o.edge_threshold = 19;  // the smallest border: 39x39 is the smallest image
+  auto ex = Make(Isa::kScalar, o);
   OrbFeatures f;
   f.keypoints.resize(3);
   Status st = ex->Extract({nullptr, 100, 100, 100}, &f);
@@ -133,16 +141,24 @@ TEST(OrbExtract, BadImagesGiveClearErrors) {
 class OrbExtractIsa : public ::testing::TestWithParam<Isa> {};
 
 TEST_P(OrbExtractIsa, EqualsScalarReferenceOnSyntheticFramesOfOddSizes) {
-  auto ref = Make(Isa::kScalar);
-  auto ex = Make(GetParam());
-  const int sizes[][2] = {{752, 480}, {641, 397}, {333, 41}, {40, 300}, {101, 77}, {39, 39}, {47, 64}, {1023, 129}};
-  unsigned seed = 10;
-  for (const auto& s : sizes) {
-    const TestImage im = SceneImage(s[0], s[1], ++seed);
-    OrbFeatures a, b;
-    ASSERT_TRUE(ref->Extract(im.view(), &a).ok());
-    ASSERT_TRUE(ex->Extract(im.view(), &b).ok());
-    ExpectSameFeatures(a, b, std::to_string(s[0]) + "x" + std::to_string(s[1]));
+  // ORB-SLAM's border and quadtree (down to the smallest image, 39x39), and the defaults.
+  OrbExtractorOptions orb_slam;
+  orb_slam.edge_threshold = 19;
+  orb_slam.regions_per_feature = 1.0f;
+  for (const OrbExtractorOptions& o : {orb_slam, OrbExtractorOptions{}}) {
+    auto ref = Make(Isa::kScalar, o);
+    auto ex = Make(GetParam(), o);
+    const int sizes[][2] = {{752, 480}, {641, 397}, {333, 41}, {40, 300}, {101, 77}, {39, 39}, {47, 64}, {1023, 129}};
+    unsigned seed = 10;
+    for (const auto& s : sizes) {
+      if (std::min(s[0], s[1]) < 2 * o.edge_threshold + 1) continue;
+      const TestImage im = SceneImage(s[0], s[1], ++seed);
+      OrbFeatures a, b;
+      ASSERT_TRUE(ref->Extract(im.view(), &a).ok());
+      ASSERT_TRUE(ex->Extract(im.view(), &b).ok());
+      ExpectSameFeatures(
+          a, b, std::to_string(s[0]) + "x" + std::to_string(s[1]) + " edge " + std::to_string(o.edge_threshold));
+    }
   }
 }
 
@@ -177,10 +193,11 @@ TEST_P(OrbExtractIsa, KeypointsAreInsideTheirLevelWithConsistentAttributes) {
     const OrbLevelInfo& L = levels[static_cast<std::size_t>(kp.level)];
     const float lx = (kp.x + 0.5f) / L.scale - 0.5f, ly = (kp.y + 0.5f) / L.scale - 0.5f;
     EXPECT_NEAR(lx, std::round(lx), 2e-3);
-    EXPECT_GE(lx, 19 - 1e-3);
-    EXPECT_LT(lx, L.width - 19 + 1e-3);
-    EXPECT_GE(ly, 19 - 1e-3);
-    EXPECT_LT(ly, L.height - 19 + 1e-3);
+    const double e = ex->options().edge_threshold;
+    EXPECT_GE(lx, e - 1e-3);
+    EXPECT_LT(lx, L.width - e + 1e-3);
+    EXPECT_GE(ly, e - 1e-3);
+    EXPECT_LT(ly, L.height - e + 1e-3);
     EXPECT_FLOAT_EQ(kp.size, 31.0f * L.scale);
     EXPECT_GE(kp.angle, 0.0f);
     EXPECT_LT(kp.angle, 360.0f);
