@@ -113,4 +113,51 @@ void qs32_ema_relu_qu8__scalar(const std::int32_t* acc, const float* acc_scale, 
                                float inv_out_scale, float* state, std::uint8_t* out, std::size_t out_row_stride,
                                std::size_t out_pixel_stride);
 
+// SIMD variants of the four non-conv ops, with the scalar signatures above and the same results bit for bit.
+// Integer parts (pool, upsample, the lambda's dot products) are exact by construction; the float parts run the
+// scalar expressions in the scalar order, one IEEE operation at a time (the lambda's double part is one template,
+// SimilarityLambda in qu8_ops_internal.h, that every variant, scalar included, instantiates with its own integer
+// dots; the EMA's vector lanes repeat EmaReluOne's operation sequence): every file holding one of these ops,
+// scalar included, is compiled with -ffp-contract=off (kernels/cnn/CMakeLists.txt), so no compiler fuses a
+// multiply-add on one path but not the other; the EMA's nearbyint is round-half-even in the default rounding
+// mode, as is VROUNDPS / FRINTI in the current rounding direction. The lambda's dots need c <= 32768 (int32 lanes:
+// 255^2 c < 2^31). Variants without a specific version of an op use the next lower one (SelectQOps).
+#if defined(__x86_64__)
+void u8_maxpool2x2__avx2(const std::uint8_t* in, std::size_t in_row_stride, std::size_t in_pixel_stride, int h, int w,
+                         int c, std::uint8_t* out, std::size_t out_row_stride, std::size_t out_pixel_stride);
+void u8_upsample2x__avx2(const std::uint8_t* in, std::size_t in_row_stride, std::size_t in_pixel_stride, int h, int w,
+                         int c, std::uint8_t* out, std::size_t out_row_stride, std::size_t out_pixel_stride);
+float qu8_similarity_lambda__avx2(const std::uint8_t* a, const std::uint8_t* b, int h, int w, int c,
+                                  int max_displacement);
+float qu8_similarity_lambda__avxvnni(const std::uint8_t* a, const std::uint8_t* b, int h, int w, int c,
+                                     int max_displacement);
+float qu8_similarity_lambda__avx512vnni(const std::uint8_t* a, const std::uint8_t* b, int h, int w, int c,
+                                        int max_displacement);
+void qs32_ema_relu_qu8__avx2(const std::int32_t* acc, const float* acc_scale, int h, int w, int c, float beta,
+                             float inv_out_scale, float* state, std::uint8_t* out, std::size_t out_row_stride,
+                             std::size_t out_pixel_stride);
+#endif
+#if defined(__aarch64__)
+void u8_maxpool2x2__neon(const std::uint8_t* in, std::size_t in_row_stride, std::size_t in_pixel_stride, int h, int w,
+                         int c, std::uint8_t* out, std::size_t out_row_stride, std::size_t out_pixel_stride);
+void u8_upsample2x__neon(const std::uint8_t* in, std::size_t in_row_stride, std::size_t in_pixel_stride, int h, int w,
+                         int c, std::uint8_t* out, std::size_t out_row_stride, std::size_t out_pixel_stride);
+float qu8_similarity_lambda__neon(const std::uint8_t* a, const std::uint8_t* b, int h, int w, int c,
+                                  int max_displacement);
+float qu8_similarity_lambda__neondot(const std::uint8_t* a, const std::uint8_t* b, int h, int w, int c,
+                                     int max_displacement);
+void qs32_ema_relu_qu8__neon(const std::int32_t* acc, const float* acc_scale, int h, int w, int c, float beta,
+                             float inv_out_scale, float* state, std::uint8_t* out, std::size_t out_row_stride,
+                             std::size_t out_pixel_stride);
+#endif
+
+// The non-conv ops of one variant, resolved once (aborts if v is not supported here).
+struct QOps {
+  decltype(&u8_maxpool2x2__scalar) maxpool2x2 = &u8_maxpool2x2__scalar;
+  decltype(&u8_upsample2x__scalar) upsample2x = &u8_upsample2x__scalar;
+  decltype(&qu8_similarity_lambda__scalar) similarity_lambda = &qu8_similarity_lambda__scalar;
+  decltype(&qs32_ema_relu_qu8__scalar) ema_relu = &qs32_ema_relu_qu8__scalar;
+};
+QOps SelectQOps(QVariant v);
+
 }  // namespace attslam::kernels::cnn

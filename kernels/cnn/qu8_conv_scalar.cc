@@ -1,8 +1,9 @@
-// Scalar references of the int8 kernels, weight packing for every variant, and variant dispatch.
+// Scalar references of the int8 kernels, weight packing for every variant, and variant dispatch (convs and ops).
 #include <algorithm>
 #include <cmath>
 
 #include "kernels/cnn/qu8_conv.h"
+#include "kernels/cnn/qu8_ops_internal.h"
 #include "kernels/common/status.h"
 
 namespace attslam::kernels::cnn {
@@ -239,52 +240,56 @@ void u8_upsample2x__scalar(const std::uint8_t* in, std::size_t irs, std::size_t 
 }
 
 float qu8_similarity_lambda__scalar(const std::uint8_t* a, const std::uint8_t* b, int h, int w, int c, int d) {
-  auto dot = [c](const std::uint8_t* p, const std::uint8_t* q) {
+  auto energy = [c](const std::uint8_t* p) {
     std::int64_t s = 0;
-    for (int ch = 0; ch < c; ++ch) s += static_cast<std::int32_t>(p[ch]) * q[ch];
+    for (int ch = 0; ch < c; ++ch) s += static_cast<std::int32_t>(p[ch]) * p[ch];
     return s;
   };
-  auto px = [&](const std::uint8_t* t, int y, int x) { return t + (static_cast<std::size_t>(y) * w + x) * c; };
-  double num = 0.0, den = 0.0;
-  std::int64_t energy_b = 0;
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      energy_b += dot(px(b, y, x), px(b, y, x));
-      const std::int64_t ea = dot(px(a, y, x), px(a, y, x));
-      if (ea == 0) continue;
-      double m = 0.0;
-      for (int dy = -d; dy <= d; ++dy) {
-        for (int dx = -d; dx <= d; ++dx) {
-          const int by = y + dy, bx = x + dx;
-          if (by < 0 || by >= h || bx < 0 || bx >= w) continue;
-          const std::int64_t eb = dot(px(b, by, bx), px(b, by, bx));
-          if (eb == 0) continue;
-          m = std::max(m, static_cast<double>(dot(px(a, y, x), px(b, by, bx))) /
-                              std::sqrt(static_cast<double>(ea) * static_cast<double>(eb)));
-        }
-      }
-      num += static_cast<double>(ea) * std::min(m, 1.0);
-      den += static_cast<double>(ea);
-    }
-  }
-  if (den <= 0.0) return energy_b == 0 ? 1.0f : 0.0f;
-  return static_cast<float>(std::clamp(num / den, 0.0, 1.0));
+  auto cross = [c](const std::uint8_t* p, const std::uint8_t* q, std::int64_t* pq, std::int64_t* qq) {
+    std::int64_t s = 0, e = 0;
+    for (int ch = 0; ch < c; ++ch)
+      s += static_cast<std::int32_t>(p[ch]) * q[ch], e += static_cast<std::int32_t>(q[ch]) * q[ch];
+    *pq = s, *qq = e;
+  };
+  return SimilarityLambda(a, b, h, w, c, d, energy, cross);
 }
 
 void qs32_ema_relu_qu8__scalar(const std::int32_t* acc, const float* acc_scale, int h, int w, int c, float beta,
                                float inv_out_scale, float* state, std::uint8_t* out, std::size_t ors, std::size_t ops) {
+  const float omb = 1.0f - beta;
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const std::size_t i = (static_cast<std::size_t>(y) * w + x) * c;
       std::uint8_t* o = out + y * ors + x * ops;
-      for (int ch = 0; ch < c; ++ch) {
-        const float xv = static_cast<float>(acc[i + ch]) * acc_scale[ch];
-        const float s = beta * xv + (1.0f - beta) * state[i + ch];
-        state[i + ch] = s;
-        o[ch] = static_cast<std::uint8_t>(std::clamp(std::nearbyint(s * inv_out_scale), 0.0f, 255.0f));
-      }
+      for (int ch = 0; ch < c; ++ch)
+        o[ch] = EmaReluOne(acc[i + ch], acc_scale[ch], beta, omb, inv_out_scale, &state[i + ch]);
     }
   }
+}
+
+QOps SelectQOps(QVariant v) {
+  ATTSLAM_CHECK(QVariantSupported(v));
+  QOps o;  // scalar
+#if defined(__x86_64__)
+  if (v == QVariant::kAvx2 || v == QVariant::kAvxVnni || v == QVariant::kAvx512Vnni) {
+    // Pool, upsample and the EMA are memory-bound: the 256-bit AVX2 versions serve the VNNI variants too.
+    o.maxpool2x2 = &u8_maxpool2x2__avx2;
+    o.upsample2x = &u8_upsample2x__avx2;
+    o.ema_relu = &qs32_ema_relu_qu8__avx2;
+    o.similarity_lambda = v == QVariant::kAvx512Vnni ? &qu8_similarity_lambda__avx512vnni
+                          : v == QVariant::kAvxVnni  ? &qu8_similarity_lambda__avxvnni
+                                                     : &qu8_similarity_lambda__avx2;
+  }
+#endif
+#if defined(__aarch64__)
+  if (v == QVariant::kNeon || v == QVariant::kNeonDot) {
+    o.maxpool2x2 = &u8_maxpool2x2__neon;
+    o.upsample2x = &u8_upsample2x__neon;
+    o.ema_relu = &qs32_ema_relu_qu8__neon;
+    o.similarity_lambda = v == QVariant::kNeonDot ? &qu8_similarity_lambda__neondot : &qu8_similarity_lambda__neon;
+  }
+#endif
+  return o;
 }
 
 }  // namespace attslam::kernels::cnn

@@ -75,6 +75,7 @@ NetworkQ8::NetworkQ8(const NetworkConfig& config, const QuantizedWeights& weight
     : config_(config),
       variant_(variant),
       conv_fn_(SelectQConv(variant)),
+      qops_(SelectQOps(variant)),
       specs_(ConvSpecs(config)),
       ops_(GraphOps()),
       acc_scale_(weights.acc_scale),
@@ -130,12 +131,12 @@ const TensorF32& NetworkQ8::Forward(const std::uint8_t* bgr) {
   for (const GraphOp& op : ops_) {
     if (op.kind == GraphOp::kMaxPool) {
       dst->Shape(src->h / 2, src->w / 2, src->c);
-      u8_maxpool2x2__scalar(src->interior(), src->row_stride(), src->c, src->h, src->w, src->c, dst->interior(),
-                            dst->row_stride(), dst->c);
+      qops_.maxpool2x2(src->interior(), src->row_stride(), src->c, src->h, src->w, src->c, dst->interior(),
+                       dst->row_stride(), dst->c);
     } else if (op.kind == GraphOp::kUpsample) {
       dst->Shape(src->h * 2, src->w * 2, src->c);
-      u8_upsample2x__scalar(src->interior(), src->row_stride(), src->c, src->h, src->w, src->c, dst->interior(),
-                            dst->row_stride(), dst->c);
+      qops_.upsample2x(src->interior(), src->row_stride(), src->c, src->h, src->w, src->c, dst->interior(),
+                       dst->row_stride(), dst->c);
     } else {
       const ConvSpec& s = specs_[op.conv];
       const PackedConv& pw = packed_[op.conv];
@@ -157,15 +158,14 @@ const TensorF32& NetworkQ8::Forward(const std::uint8_t* bgr) {
           return out_;
         }
         const int cur = cur_;
-        lambda_ = has_prev_ ? qu8_similarity_lambda__scalar(enc_[cur].data(), enc_[1 - cur].data(), src->h, src->w,
-                                                            specs_[kNumEncoderConvs - 1].cout, config_.max_displacement)
+        lambda_ = has_prev_ ? qops_.similarity_lambda(enc_[cur].data(), enc_[1 - cur].data(), src->h, src->w,
+                                                      specs_[kNumEncoderConvs - 1].cout, config_.max_displacement)
                             : 0.0f;
         beta_ = AdaptiveEmaBeta(lambda_, alpha_);
         has_prev_ = true;
         dst->Shape(src->h, src->w, RoundUp(s.cout, 4));
-        qs32_ema_relu_qu8__scalar(acc_.data(), acc_scale_[op.conv].data(), src->h, src->w, s.cout, beta_,
-                                  1.0f / out_scale_[op.conv], state_.data(), dst->interior(), dst->row_stride(),
-                                  dst->c);
+        qops_.ema_relu(acc_.data(), acc_scale_[op.conv].data(), src->h, src->w, s.cout, beta_,
+                       1.0f / out_scale_[op.conv], state_.data(), dst->interior(), dst->row_stride(), dst->c);
       } else {
         dst->Shape(src->h, src->w, RoundUp(s.cout, 4));
         args.out_u8 = dst->interior();

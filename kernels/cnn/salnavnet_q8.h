@@ -10,6 +10,8 @@
 //   EMA conv  outputs int32; x = acc s_in s_w[co] (fp32), S = beta x + (1 - beta) S, u8 = round(max(S,0) / s_13).
 //   final 1x1 outputs int32; logit = acc s_in s_w -> sigmoid.
 //   lambda    from the u8 conv-12 outputs of frames t and t-1 (qu8_similarity_lambda__scalar).
+// Every kernel (convs and the non-conv ops) is the chosen variant's (SelectQConv, SelectQOps); all variants give
+// bit-identical outputs.
 // Buffers: two ping-pong padded u8 activation buffers sized for the largest layer, the int32 accumulators, the EMA
 // state and two encoder copies, all allocated at construction: Forward does not allocate.
 #pragma once
@@ -54,6 +56,7 @@ class NetworkQ8 {
   NetworkConfig config_;
   QVariant variant_;
   QConvFn conv_fn_;
+  QOps qops_;  // pool, upsample, lambda and EMA of the same variant
   std::vector<ConvSpec> specs_;
   std::vector<GraphOp> ops_;
   std::vector<PackedConv> packed_;

@@ -66,5 +66,34 @@ TEST(SalNavNetQ8, TracksTheFp32NetworkAndEveryVariantAgrees) {
   }
 }
 
+// Whole network, every variant against scalar, bit for bit (saliency map, lambda, beta) over a short panning clip
+// with a repeated frame, on a second shape (x0.5 width, 32x48: an odd 2x3 encoder output) and the displacement
+// radii 0 and 3, so every kernel of each variant (convs, pool, upsample, lambda, EMA) is on the compared path.
+TEST(SalNavNetQ8, EveryVariantEqualsScalarOverAClip) {
+  for (int d : {0, 3}) {
+    NetworkConfig c;
+    c.height = 32, c.width = 48, c.width_multiplier = 0.5f, c.max_displacement = d;
+    const NetworkWeights weights = RandomNetworkWeights(c, 21 + d);
+    NetworkF32 f32(c, weights);
+    const auto q = QuantizeNetwork(c, weights, Calibrate(f32, 2));
+    ASSERT_TRUE(q.ok()) << q.status().ToString();
+    std::vector<NetworkQ8> nets;
+    for (QVariant v : SupportedQVariants()) nets.emplace_back(c, *q, v);
+    int partial_lambdas = 0;
+    for (int t = 0; t < 5; ++t) {
+      const auto img = testing::SmoothFrame(c.height, c.width, t == 3 ? 4 : 2 * t, 5);  // frame 3 repeats 2
+      const TensorF32 ref = nets[0].Forward(img.data());
+      partial_lambdas += nets[0].last_lambda() > 0.0f && nets[0].last_lambda() < 1.0f;
+      for (std::size_t i = 1; i < nets.size(); ++i) {
+        const TensorF32& o = nets[i].Forward(img.data());
+        ASSERT_EQ(o.v, ref.v) << QVariantName(nets[i].variant()) << " d" << d << " frame " << t;
+        ASSERT_EQ(nets[i].last_lambda(), nets[0].last_lambda()) << QVariantName(nets[i].variant()) << " frame " << t;
+        ASSERT_EQ(nets[i].last_beta(), nets[0].last_beta()) << QVariantName(nets[i].variant()) << " frame " << t;
+      }
+    }
+    EXPECT_GE(partial_lambdas, 1) << "d" << d;
+  }
+}
+
 }  // namespace
 }  // namespace attslam::kernels::cnn
