@@ -1,5 +1,8 @@
 #include "runtime/saliency/saliency_source.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <opencv2/imgproc.hpp>
 #include <opencv2/saliency.hpp>
 
@@ -35,6 +38,54 @@ void MinMaxToU8(const cv::Mat& f32, cv::Mat& out) {
 
 }  // namespace
 
+void AreaResizer::Axis::Build(int in, int out) {
+  first.assign(1, 0), src.clear(), w.clear();
+  const double scale = static_cast<double>(in) / out;
+  for (int o = 0; o < out; ++o) {
+    const double lo = o * scale, hi = (o + 1) * scale;
+    for (int i = static_cast<int>(lo); i < in && i < hi; ++i) {
+      const double overlap = std::min(hi, i + 1.0) - std::max(lo, static_cast<double>(i));
+      if (overlap <= 1e-12) continue;
+      src.push_back(i);
+      w.push_back(static_cast<float>(overlap / scale));
+    }
+    first.push_back(static_cast<int>(src.size()));
+  }
+}
+
+void AreaResizer::Resize(const cv::Mat& in, cv::Size size, cv::Mat& out) {
+  ATTSLAM_CHECK((in.type() == CV_8UC1 || in.type() == CV_8UC3) && size.width > 0 && size.height > 0);
+  if (in.cols != in_w_ || in.rows != in_h_ || size.width != out_w_ || size.height != out_h_) {
+    in_w_ = in.cols, in_h_ = in.rows, out_w_ = size.width, out_h_ = size.height;
+    x_.Build(in_w_, out_w_);
+    y_.Build(in_h_, out_h_);
+  }
+  const int ch = in.channels();
+  rows_.resize(static_cast<std::size_t>(in_h_) * out_w_ * ch);
+  for (int y = 0; y < in_h_; ++y) {
+    const std::uint8_t* row = in.ptr<std::uint8_t>(y);
+    float* dst = rows_.data() + static_cast<std::size_t>(y) * out_w_ * ch;
+    for (int o = 0; o < out_w_; ++o) {
+      float acc[3] = {0, 0, 0};
+      for (int t = x_.first[o]; t < x_.first[o + 1]; ++t) {
+        const std::uint8_t* px = row + static_cast<std::size_t>(x_.src[t]) * ch;
+        for (int c = 0; c < ch; ++c) acc[c] += x_.w[t] * px[c];
+      }
+      for (int c = 0; c < ch; ++c) dst[o * ch + c] = acc[c];
+    }
+  }
+  out.create(size, in.type());
+  const std::size_t row_len = static_cast<std::size_t>(out_w_) * ch;
+  for (int o = 0; o < out_h_; ++o) {
+    std::uint8_t* dst = out.ptr<std::uint8_t>(o);
+    for (std::size_t i = 0; i < row_len; ++i) {
+      float acc = 0;
+      for (int t = y_.first[o]; t < y_.first[o + 1]; ++t) acc += y_.w[t] * rows_[y_.src[t] * row_len + i];
+      dst[i] = static_cast<std::uint8_t>(std::clamp(static_cast<int>(std::lround(acc)), 0, 255));
+    }
+  }
+}
+
 Result<std::unique_ptr<SalNavNetSaliency>> SalNavNetSaliency::Load(const std::string& path, kernels::Isa isa) {
   ATTSLAM_ASSIGN_OR_RETURN(cnn::SafetensorsFile file, cnn::ReadSafetensors(path));
   ATTSLAM_ASSIGN_OR_RETURN(cnn::ModelHeader header, cnn::ReadModelHeader(file, path));
@@ -61,7 +112,7 @@ Status SalNavNetSaliency::Predict(const cv::Mat& frame, cv::Mat& map) {
     bgr = &bgr_;
   }
   // Area resampling to the network size, as SalEMA's pre-processing (cv2.INTER_AREA); the output is continuous.
-  cv::resize(*bgr, resized_, cv::Size(config_.width, config_.height), 0, 0, cv::INTER_AREA);
+  resizer_.Resize(*bgr, cv::Size(config_.width, config_.height), resized_);
   last_output_ = q8_ ? &q8_->Forward(resized_.data) : &f32_->Forward(resized_.data);
   cnn::f32_resize_bilinear(*last_output_, frame.rows, frame.cols, frame_map_);
   map.create(frame.size(), CV_8UC1);

@@ -13,6 +13,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -31,6 +32,27 @@ class SaliencySource {
   // Starts a new clip (SalNavNet forgets the previous frame and the EMA state).
   virtual void Reset() {}
   virtual std::string name() const = 0;
+};
+
+// Area (box) resampling of an 8-bit image with interleaved channels, tables built once per size pair: output pixel
+// o averages the source pixels under [o s, (o + 1) s), s = in / out, each weighted by its overlap (the same rule as
+// cv::INTER_AREA and PIL's BOX, and what SalEMA and our training resize with). cv::resize builds its area tables on
+// every call; this allocates only when the sizes change.
+class AreaResizer {
+ public:
+  // in: CV_8UC1 or CV_8UC3; out is (re)created at `size` with in's type.
+  void Resize(const cv::Mat& in, cv::Size size, cv::Mat& out);
+
+ private:
+  struct Axis {
+    std::vector<int> first;  // per output: index of its first tap; taps of o are [first[o], first[o + 1])
+    std::vector<int> src;    // per tap: source index
+    std::vector<float> w;    // per tap: weight (the taps of one output sum to 1)
+    void Build(int in, int out);
+  };
+  int in_w_ = 0, in_h_ = 0, out_w_ = 0, out_h_ = 0;
+  Axis x_, y_;
+  std::vector<float> rows_;  // in_h x out_w x channels: the horizontal pass
 };
 
 class SalNavNetSaliency final : public SaliencySource {
@@ -55,6 +77,7 @@ class SalNavNetSaliency final : public SaliencySource {
   std::unique_ptr<kernels::cnn::NetworkF32> f32_;
   std::unique_ptr<kernels::cnn::NetworkQ8> q8_;
   std::string name_;
+  AreaResizer resizer_;
   cv::Mat bgr_, resized_;                    // frame as BGR; at network size
   kernels::cnn::TensorF32 frame_map_;        // sigmoid map at frame size
   const kernels::cnn::TensorF32* last_output_ = nullptr;
