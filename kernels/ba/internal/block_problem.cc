@@ -60,7 +60,12 @@ class BlockProblem final : public LinearizedProblem {
         gp_(ws->gp),
         vinv_(ws->vinv),
         dpd_(ws->dpd),
-        dp_(ws->dp) {
+        dp_(ws->dp),
+        cand_jc_(ws->cand_jc),
+        cand_jp_(ws->cand_jp),
+        cand_r_(ws->cand_r),
+        cand_v_(ws->cand_v),
+        cand_gp_(ws->cand_gp) {
     const Structure& s = s_;
     cams_.reserve(p.cameras.size());
     for (const Camera& c : p.cameras) cams_.push_back(CameraState::From(c));
@@ -70,14 +75,21 @@ class BlockProblem final : public LinearizedProblem {
     cand_pts_ = pts_;
     const std::size_t n_obs = s.obs.size(), n_pts = p.points.size();
     // Grow-only (vector::resize zero-fills only new entries); every entry is written before it is read.
-    jc_.resize(n_obs * 2 * kStored);
-    jp_.resize(n_obs * 6);
-    r_.resize(n_obs * 2);
-    v_.resize(n_pts * 9);
-    gp_.resize(n_pts * 3);
-    vinv_.resize(n_pts * 9);
-    dpd_.resize(n_pts * 3);
-    dp_.resize(n_pts * 3);
+    Grow(&jc_, n_obs * 2 * kStored);
+    Grow(&jp_, n_obs * 6);
+    Grow(&r_, n_obs * 2);
+    Grow(&v_, n_pts * 9);
+    Grow(&gp_, n_pts * 3);
+    Grow(&vinv_, n_pts * 9);
+    Grow(&dpd_, n_pts * 3);
+    Grow(&dp_, n_pts * 3);
+    if constexpr (kPinholeKernel) {
+      Grow(&cand_jc_, n_obs * 2 * kStored);
+      Grow(&cand_jp_, n_obs * 6);
+      Grow(&cand_r_, n_obs * 2);
+      Grow(&cand_v_, n_pts * 9);
+      Grow(&cand_gp_, n_pts * 3);
+    }
     dc_ = Eigen::VectorXd::Zero(s.dim);
     obs_block_.resize(n_obs);
     for (std::size_t k = 0; k < n_obs; ++k) obs_block_[k] = s.cam_block[s.obs[k].camera];
@@ -94,7 +106,7 @@ class BlockProblem final : public LinearizedProblem {
     }
     scratch_.resize(exec.num_slots());
     for (Scratch& sc : scratch_) {
-      sc.g.assign(static_cast<std::size_t>(s.max_obs_per_point) * 6, 0.0);
+      sc.g.assign(static_cast<std::size_t>(s.max_obs_per_point) * kSchurScratchPerObservation, 0.0);
       sc.index.assign(static_cast<std::size_t>(s.max_obs_per_point) * 2, 0);
     }
     partial_.assign(static_cast<std::size_t>(exec.num_slots()) * kPad, 0.0);
@@ -109,15 +121,24 @@ class BlockProblem final : public LinearizedProblem {
       lin_.obs_block = obs_block_.data();
       lin_.point_role = role_.data();
       lin_.huber_delta = o.huber_delta;
-      lin_.jc = jc_.data();
-      lin_.jp = jp_.data();
-      lin_.r = r_.data();
-      lin_.v = v_.data();
-      lin_.gp = gp_.data();
     }
   }
 
-  double Cost() override { return TotalCost(cams_, pts_); }
+  // The pinhole kernel linearises at x while it sums the cost (the first elimination then only eliminates).
+  double Cost() override {
+    if constexpr (kPinholeKernel) {
+      SetLinearizationOutputs();
+      std::fill(partial_.begin(), partial_.end(), 0.0);
+      exec_.For(NumPoints(), kPointGrain,
+                [&](int begin, int end, int slot) { partial_[slot * kPad] += linearize_pinhole_(lin_, begin, end); });
+      double cost = 0.0;
+      for (int t = 0; t < exec_.num_slots(); ++t) cost += partial_[t * kPad];
+      cost *= 0.5;
+      linearized_ = true;
+      return std::isfinite(cost) ? cost : kInf;
+    }
+    return TotalCost(cams_, pts_);
+  }
 
   int FirstNonFiniteObservation() const override {
     for (const ObservationRecord& rec : s_.obs) {
@@ -138,8 +159,9 @@ class BlockProblem final : public LinearizedProblem {
     });
   }
 
-  CandidateEvaluation EvaluateStep(const Eigen::VectorXd& dc) override {
+  CandidateEvaluation EvaluateStep(const Eigen::VectorXd& dc, bool linearize_candidate) override {
     dc_ = dc;
+    cand_linearized_ = kPinholeKernel && linearize_candidate;
     const int C = s_.cam_dim;
     for (int blk = 0; blk < static_cast<int>(s_.block_camera.size()); ++blk) {
       const int c = s_.block_camera[blk];
@@ -164,10 +186,24 @@ class BlockProblem final : public LinearizedProblem {
       ev.huber_delta = o_.huber_delta;
       ev.dp = dp_.data();
       ev.cand_points = cand_pts_.empty() ? nullptr : cand_pts_[0].data();
+      ev.skip_cost = cand_linearized_;
+      // Linearising the candidate: the back-substitution of a chunk, then its linearisation at x + delta into the
+      // candidate buffers, whose residuals give the cost.
+      PinholeLinearizeInput lin = lin_;
+      lin.cameras = packed_cand_cams_.data();
+      lin.points = ev.cand_points;
+      lin.jc = cand_jc_.data();
+      lin.jp = cand_jp_.data();
+      lin.r = cand_r_.data();
+      lin.v = cand_v_.data();
+      lin.gp = cand_gp_.data();
       exec_.For(NumPoints(), kPointGrain, [&](int begin, int end, int slot) {
-        const PinholeEvaluateSums sums = evaluate_pinhole_(ev, begin, end);
-        partial_[slot * kPad] += sums.cost;
-        partial_[slot * kPad + 1] += sums.twice_decrease;
+        for (int chunk = begin; chunk < end; chunk += kPointGrain) {
+          const int chunk_end = std::min(end, chunk + kPointGrain);
+          const PinholeEvaluateSums sums = evaluate_pinhole_(ev, chunk, chunk_end);
+          partial_[slot * kPad] += cand_linearized_ ? linearize_pinhole_(lin, chunk, chunk_end) : sums.cost;
+          partial_[slot * kPad + 1] += sums.twice_decrease;
+        }
       });
     } else {
       exec_.For(NumPoints(), kPointGrain, [&](int begin, int end, int slot) {
@@ -205,7 +241,17 @@ class BlockProblem final : public LinearizedProblem {
     // Fixed cameras and points are equal in both copies; the free ones of the new candidate are rewritten.
     std::swap(cams_, cand_cams_);
     std::swap(pts_, cand_pts_);
-    if constexpr (kPinholeKernel) std::swap(packed_cams_, packed_cand_cams_);
+    if constexpr (kPinholeKernel) {
+      std::swap(packed_cams_, packed_cand_cams_);
+      if (cand_linearized_) {  // the workspace's buffers trade contents (no copy)
+        jc_.swap(cand_jc_);
+        jp_.swap(cand_jp_);
+        r_.swap(cand_r_);
+        v_.swap(cand_v_);
+        gp_.swap(cand_gp_);
+      }
+    }
+    linearized_ = cand_linearized_;
   }
 
   double GradientMaxNorm() const override {
@@ -269,6 +315,21 @@ class BlockProblem final : public LinearizedProblem {
   };
 
   int NumPoints() const { return static_cast<int>(pts_.size()); }
+  // Never shrinks: a smaller solve between two larger ones would otherwise zero-fill the regrown tail again.
+  static void Grow(std::vector<double>* v, std::size_t n) {
+    if (v->size() < n) v->resize(n);
+  }
+  // The pinhole kernel's input at x (the buffers trade places when a linearised candidate is taken).
+  void SetLinearizationOutputs() {
+    lin_.cameras = packed_cams_.data();
+    static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "points are read as 3 doubles each");
+    lin_.points = pts_.empty() ? nullptr : pts_[0].data();
+    lin_.jc = jc_.data();
+    lin_.jp = jp_.data();
+    lin_.r = r_.data();
+    lin_.v = v_.data();
+    lin_.gp = gp_.data();
+  }
   static void PackCamera(const CameraState& cs, double* d) {
     for (int r = 0; r < 3; ++r) {
       for (int k = 0; k < 3; ++k) d[3 * r + k] = cs.R(r, k);
@@ -367,11 +428,10 @@ class BlockProblem final : public LinearizedProblem {
 
   Status RunElimination(double radius, bool linearize) {
     rs_.ZeroSlots();
-    if constexpr (kPinholeKernel) {
-      lin_.cameras = packed_cams_.data();
-      static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "points are read as 3 doubles each");
-      lin_.points = pts_.empty() ? nullptr : pts_[0].data();
-    }
+    // Already linearised at x by Cost() or, after a step, when the accepted candidate was evaluated.
+    if (linearized_) linearize = false;
+    linearized_ = true;
+    if constexpr (kPinholeKernel) SetLinearizationOutputs();
     SchurInput in;
     in.cam_dim = s_.cam_dim;
     in.point_begin = s_.point_begin.data();
@@ -444,6 +504,13 @@ class BlockProblem final : public LinearizedProblem {
   std::vector<double>& vinv_;
   std::vector<double>& dpd_;
   std::vector<double>& dp_;
+  std::vector<double>& cand_jc_;  // pinhole kernels: the linearisation at the candidate
+  std::vector<double>& cand_jp_;
+  std::vector<double>& cand_r_;
+  std::vector<double>& cand_v_;
+  std::vector<double>& cand_gp_;
+  bool cand_linearized_ = false;  // EvaluateStep linearised the candidate into cand_*
+  bool linearized_ = false;       // jc_ ... gp_ hold the linearisation at x
   std::vector<int> obs_block_;
   std::vector<char> role_;
   Eigen::VectorXd dc_;
@@ -464,7 +531,7 @@ std::unique_ptr<LinearizedProblem> Make(const Problem& p, Workspace* ws, const S
   }
   const SchurEliminateFn fixed = Model::kCamDim == 6 ? kernels.c6 : kernels.c9;
   return std::make_unique<BlockProblem<Model, Model::kCamDim>>(p, ws, o, exec, rs, marginal_mode, fixed,
-                                                                 kernels.linearize_pinhole, kernels.evaluate_pinhole);
+                                                               kernels.linearize_pinhole, kernels.evaluate_pinhole);
 }
 
 }  // namespace

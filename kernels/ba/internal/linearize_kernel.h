@@ -29,11 +29,13 @@ struct PinholeLinearizeInput {
   double* gp = nullptr;  // 3 per point
 };
 
-using LinearizePinholeFn = void (*)(const PinholeLinearizeInput& in, int begin, int end);
+// Returns sum rho(s) over the observations of the points (not halved): the cost at the linearisation point, which
+// lets BlockProblem linearise a candidate while it evaluates it (one pass instead of two after an accepted step).
+using LinearizePinholeFn = double (*)(const PinholeLinearizeInput& in, int begin, int end);
 
-void f64_linearize_pinhole__scalar(const PinholeLinearizeInput& in, int begin, int end);
+double f64_linearize_pinhole__scalar(const PinholeLinearizeInput& in, int begin, int end);
 #if defined(__x86_64__)
-void f64_linearize_pinhole__avx2(const PinholeLinearizeInput& in, int begin, int end);
+double f64_linearize_pinhole__avx2(const PinholeLinearizeInput& in, int begin, int end);
 #endif
 
 // The candidate x + delta of the same points: back-substitution of the eliminated points,
@@ -54,6 +56,7 @@ struct PinholeEvaluateInput {
   const double* dpd = nullptr;   // 3 per point, D_j
   const double* dc = nullptr;    // camera step, 6 per free block
   double huber_delta = 0.0;
+  bool skip_cost = false;         // back-substitution only (cost 0): the caller linearises the candidate instead
   double* dp = nullptr;           // 3 per point, written for eliminated points
   double* cand_points = nullptr;  // 3 per point, written for eliminated points
 };

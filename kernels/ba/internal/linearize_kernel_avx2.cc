@@ -1,5 +1,7 @@
 // The pinhole linearisation kernel compiled for avx2 (+FMA; this file alone gets -mavx2 -mfma): the scalar
-// source with fused multiply-adds. See linearize_kernel.h.
+// source with fused multiply-adds and an intrinsic back-substitution in the evaluation. See linearize_kernel.h.
+#include <immintrin.h>
+
 #include <cstdint>
 
 #include "kernels/ba/internal/linearize_kernel.h"
@@ -10,8 +12,8 @@ namespace avx2_impl {
 #include "kernels/ba/internal/linearize_kernel_impl.h"
 }  // namespace avx2_impl
 
-void f64_linearize_pinhole__avx2(const PinholeLinearizeInput& in, int begin, int end) {
-  avx2_impl::LinearizePinholePoints(in, begin, end);
+double f64_linearize_pinhole__avx2(const PinholeLinearizeInput& in, int begin, int end) {
+  return avx2_impl::LinearizePinholePoints(in, begin, end);
 }
 PinholeEvaluateSums f64_evaluate_pinhole__avx2(const PinholeEvaluateInput& in, int begin, int end) {
   return avx2_impl::EvaluatePinholePoints(in, begin, end);

@@ -1,10 +1,12 @@
 // The pinhole linearisation kernel (math and layouts: linearize_kernel.h). Like schur_kernel_impl.h: no include
-// guard and no includes, included once inside each ISA's namespace after linearize_kernel.h and schur_kernel.h, and
-// no std:: or Eigen function is called, so no inline function is shared between builds for different ISAs.
+// guard and no includes, included once inside each ISA's namespace after linearize_kernel.h and schur_kernel.h (and
+// <immintrin.h> in the AVX2 build, which has an intrinsic back-substitution), and no std:: or Eigen function is
+// called, so no inline function is shared between builds for different ISAs.
 
-inline void LinearizePinholePoints(const PinholeLinearizeInput& in, int begin, int end) {
+inline double LinearizePinholePoints(const PinholeLinearizeInput& in, int begin, int end) {
   const double delta = in.huber_delta;
   const double delta2 = delta * delta;
+  double cost = 0.0;
   for (int j = begin; j < end; ++j) {
     const char role = in.point_role[j];
     if (role == kPointSkip) continue;
@@ -23,8 +25,16 @@ inline void LinearizePinholePoints(const PinholeLinearizeInput& in, int begin, i
       const double xz = px * iz, yz = py * iz;
       const double e0 = fx * xz + cam[14] - rec.u, e1 = fy * yz + cam[15] - rec.v;
       const double s = rec.info_weight * (e0 * e0 + e1 * e1);
-      // sqrt(rho'(s)) = sqrt(delta / sqrt(s)) in the linear part of the Huber.
-      const double robust = delta <= 0.0 || s <= delta2 ? 1.0 : __builtin_sqrt(delta / __builtin_sqrt(s));
+      // sqrt(rho'(s)) = sqrt(delta / sqrt(s)) in the linear part of the Huber, where rho(s) = 2 delta sqrt(s) -
+      // delta^2.
+      double robust = 1.0;
+      if (delta <= 0.0 || s <= delta2) {
+        cost += s;
+      } else {
+        const double rs = __builtin_sqrt(s);
+        robust = __builtin_sqrt(delta / rs);
+        cost += 2.0 * delta * rs - delta2;
+      }
       const double sw = rec.sqrt_info_weight * robust;
       const double a00 = sw * fx * iz, a02 = -a00 * xz;  // a01 = a10 = 0
       const double a11 = sw * fy * iz, a12 = -a11 * yz;
@@ -58,6 +68,7 @@ inline void LinearizePinholePoints(const PinholeLinearizeInput& in, int begin, i
     V[0] = v00, V[1] = v01, V[2] = v02, V[3] = v01, V[4] = v11, V[5] = v12, V[6] = v02, V[7] = v12, V[8] = v22;
     in.gp[3 * j] = g0, in.gp[3 * j + 1] = g1, in.gp[3 * j + 2] = g2;
   }
+  return cost;
 }
 
 inline PinholeEvaluateSums EvaluatePinholePoints(const PinholeEvaluateInput& in, int begin, int end) {
@@ -71,6 +82,32 @@ inline PinholeEvaluateSums EvaluatePinholePoints(const PinholeEvaluateInput& in,
     double X0 = in.points[3 * j], X1 = in.points[3 * j + 1], X2 = in.points[3 * j + 2];
     if (role == kPointEliminate) {
       double a0 = in.gp[3 * j], a1 = in.gp[3 * j + 1], a2 = in.gp[3 * j + 2];
+#if defined(__AVX2__) && defined(__FMA__)
+      // The same sums in registers: J_a dc_a as two 6-term dot products reduced across lanes together, then
+      // a += P_a0' e0 + P_a1' e1 on 3 of 4 lanes (lane 3 carries a don't-care).
+      __m256d acc = _mm256_maskload_pd(in.gp + 3 * static_cast<std::int64_t>(j), _mm256_setr_epi64x(-1, -1, -1, 0));
+      for (int k = ob; k < oe; ++k) {
+        const int blk = in.obs_block[k];
+        if (blk < 0) continue;
+        const double* J = in.jc + 12 * static_cast<std::int64_t>(k);
+        const double* d = in.dc + 6 * static_cast<std::int64_t>(blk);
+        const __m256d da = _mm256_loadu_pd(d);
+        const __m128d db = _mm_loadu_pd(d + 4);
+        const __m256d h =
+            _mm256_hadd_pd(_mm256_mul_pd(_mm256_loadu_pd(J), da), _mm256_mul_pd(_mm256_loadu_pd(J + 6), da));
+        const __m128d e = _mm_add_pd(
+            _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd(h, 1)),
+            _mm_hadd_pd(_mm_mul_pd(_mm_loadu_pd(J + 4), db), _mm_mul_pd(_mm_loadu_pd(J + 10), db)));  // (e0, e1)
+        const double* P = in.jp + 6 * static_cast<std::int64_t>(k);
+        const __m256d p1 = _mm256_permute4x64_pd(_mm256_loadu_pd(P + 2), 0xF9);  // P[3..5]
+        const __m256d e4 = _mm256_castpd128_pd256(e);
+        acc = _mm256_fmadd_pd(_mm256_loadu_pd(P), _mm256_permute4x64_pd(e4, 0x00), acc);
+        acc = _mm256_fmadd_pd(p1, _mm256_permute4x64_pd(e4, 0x55), acc);
+      }
+      double acc4[4];
+      _mm256_storeu_pd(acc4, acc);
+      a0 = acc4[0], a1 = acc4[1], a2 = acc4[2];
+#else
       for (int k = ob; k < oe; ++k) {
         const int blk = in.obs_block[k];
         if (blk < 0) continue;
@@ -84,6 +121,7 @@ inline PinholeEvaluateSums EvaluatePinholePoints(const PinholeEvaluateInput& in,
         a1 += P[1] * e0 + P[4] * e1;
         a2 += P[2] * e0 + P[5] * e1;
       }
+#endif
       const double* Vi = in.vinv + 9 * static_cast<std::int64_t>(j);
       const double d0 = -(Vi[0] * a0 + Vi[1] * a1 + Vi[2] * a2);
       const double d1 = -(Vi[3] * a0 + Vi[4] * a1 + Vi[5] * a2);
@@ -97,6 +135,7 @@ inline PinholeEvaluateSums EvaluatePinholePoints(const PinholeEvaluateInput& in,
       const double* D = in.dpd + 3 * j;
       sums.twice_decrease += d0 * (-g[0] + D[0] * d0) + d1 * (-g[1] + D[1] * d1) + d2 * (-g[2] + D[2] * d2);
     }
+    if (in.skip_cost) continue;
     for (int k = ob; k < oe; ++k) {
       const ObservationRecord& rec = in.obs[k];
       const double* cam = in.cameras + kPackedPinholeCamera * rec.camera;

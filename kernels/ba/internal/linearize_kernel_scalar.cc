@@ -9,8 +9,8 @@ namespace scalar_impl {
 #include "kernels/ba/internal/linearize_kernel_impl.h"
 }  // namespace scalar_impl
 
-void f64_linearize_pinhole__scalar(const PinholeLinearizeInput& in, int begin, int end) {
-  scalar_impl::LinearizePinholePoints(in, begin, end);
+double f64_linearize_pinhole__scalar(const PinholeLinearizeInput& in, int begin, int end) {
+  return scalar_impl::LinearizePinholePoints(in, begin, end);
 }
 PinholeEvaluateSums f64_evaluate_pinhole__scalar(const PinholeEvaluateInput& in, int begin, int end) {
   return scalar_impl::EvaluatePinholePoints(in, begin, end);

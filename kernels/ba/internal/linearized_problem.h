@@ -58,8 +58,10 @@ class LinearizedProblem {
   // Points' steps from the camera step: dp_j = -(V_j + D_j)^-1 (g_j + W_j' dc).
   virtual void BackSubstitute(const Eigen::VectorXd& camera_step) = 0;
   // BackSubstitute fused with forming x + delta and evaluating its cost (one pass over the points), and the model
-  // decrease of delta.
-  virtual CandidateEvaluation EvaluateStep(const Eigen::VectorXd& camera_step) = 0;
+  // decrease of delta. `linearize_candidate`: the caller will linearise at x + delta if it is accepted; a problem
+  // may then linearise the candidate in this pass (it computes the residuals anyway), and LinearizeAndEliminate
+  // after AcceptCandidate only eliminates.
+  virtual CandidateEvaluation EvaluateStep(const Eigen::VectorXd& camera_step, bool linearize_candidate) = 0;
   virtual void AcceptCandidate() = 0;
 
   virtual double GradientMaxNorm() const = 0;  // after a linearisation

@@ -97,7 +97,9 @@ void RunLevenbergMarquardt(const SolverOptions& o, double initial_cost, Lineariz
 
     // 3. Back-substitute the points and evaluate the candidate, in one pass.
     tic = Clock::now();
-    const CandidateEvaluation cand = lp->EvaluateStep(dc.col(0));
+    // The candidate is worth linearising when another iteration may follow (a step taken in the last one is not
+    // linearised again).
+    const CandidateEvaluation cand = lp->EvaluateStep(dc.col(0), sum->iterations < o.max_iterations);
     t.evaluate_s += Seconds(tic, Clock::now());
     const double step_norm = lp->StepNorm();
     const double cost_change = x_cost - cand.cost;

@@ -10,8 +10,8 @@
 // product is 2 (the residual) instead of 3 (the point), and no C x 3 W block is formed. A fixed point adds only
 // J_a' J_a. Plain loops over compile-time sizes, no Eigen: the same source (schur_kernel_impl.h) is compiled once
 // per ISA, each copy in its own namespace, so no template instance is shared between ISAs. For C = 6 (the local
-// BA) the AVX2 build has intrinsic paths (diagonal terms and PairsOfPoint6) that keep J_a' N and the point's
-// -J_a' G_a columns in registers and take every scalar as a broadcast load.
+// BA) the AVX2 build has intrinsic paths (DiagonalTerms; FreeTermsOfPoint6 in schur_kernel_point6_avx2.h) that
+// keep J_a' N and the point's -J_a' G_a columns in registers and take every scalar as a broadcast load.
 //
 // Layouts: J_a row-major 2 x C (row 0, then row 1), P_a row-major 2 x 3, V row-major 3 x 3 (symmetric); S blocks
 // column-major with leading dimension ld (kernels/ba/internal/structure.h).
@@ -57,9 +57,13 @@ struct SchurOutput {
   double* u_diag = nullptr;
   double* vinv = nullptr;        // 9 per point: (V + D)^-1, written for eliminated points (shared, disjoint)
   double* dpd = nullptr;         // 3 per point: D, written for eliminated points (shared, disjoint)
-  double* scratch = nullptr;     // 6 per observation of the largest point
+  double* scratch = nullptr;     // kSchurScratchPerObservation per observation of the largest point
   int* scratch_index = nullptr;  // 2 per observation of the largest point
 };
+
+// Doubles of SchurOutput::scratch per observation: G_a (6; the AVX2 C = 6 path packs P_a, J_a, G_a and the block's
+// offset of each free-camera observation into a record of 32).
+inline constexpr int kSchurScratchPerObservation = 32;
 
 // Eliminates points [begin, end); returns a point whose V + D is not positive definite (its terms are left out),
 // or -1.

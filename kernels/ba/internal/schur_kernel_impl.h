@@ -287,83 +287,7 @@ inline void PairTerms(int C, const double* __restrict Ja0, const double* __restr
 }
 
 #if defined(__AVX2__) && defined(__FMA__)
-// The off-diagonal terms of one point for C = 6 (AVX2), the local-BA case whose pairs dominate the elimination.
-// S_ab -= J_a' (G_a P_b') J_b is evaluated as U J_b with U = -(J_a' G_a) P_b' (6 x 2): per a the three columns
-// Y_k = -(J_a' G_a)(:, k) stay in registers (4 + 2 lanes each); per pair U = sum_k Y_k [P_b0k P_b1k] takes P_b's
-// entries and then S(:, c) += U_0 J_b0[c] + U_1 J_b1[c] takes J_b's, all as broadcast loads: no per-pair scalar
-// arithmetic and no temporary through memory. kDense picks the offset of block (ba, bb) without a branch.
-template <bool kDense>
-inline void PairsOfPoint6(const SchurInput& in, const SchurOutput& out, int m, std::int64_t pair) {
-  const std::int64_t ld = in.ld;
-  for (int a = 0; a + 1 < m; ++a) {
-    const int ka = out.scratch_index[2 * a], ba = out.scratch_index[2 * a + 1];
-    const double* Ga = out.scratch + 6 * a;
-    const double* Ja = in.jc + static_cast<std::int64_t>(12) * ka;
-    const __m256d ja0 = _mm256_loadu_pd(Ja), ja1 = _mm256_loadu_pd(Ja + 6);
-    const __m128d jb0 = _mm_loadu_pd(Ja + 4), jb1 = _mm_loadu_pd(Ja + 10);
-    __m256d ya[3];
-    __m128d yb[3];
-    for (int k = 0; k < 3; ++k) {  // Y_k = -(J_a0 G_a[k] + J_a1 G_a[3 + k])
-      const __m256d g0 = _mm256_set1_pd(-Ga[k]), g1 = _mm256_set1_pd(-Ga[3 + k]);
-      ya[k] = _mm256_fmadd_pd(ja1, g1, _mm256_mul_pd(ja0, g0));
-      yb[k] = _mm_fmadd_pd(jb1, _mm256_castpd256_pd128(g1), _mm_mul_pd(jb0, _mm256_castpd256_pd128(g0)));
-    }
-    const std::int64_t row = static_cast<std::int64_t>(ba) * 6;
-    for (int b = a + 1; b < m; ++b) {
-      const int kb = out.scratch_index[2 * b], bb = out.scratch_index[2 * b + 1];
-      const double* Pb = in.jp + 6 * kb;
-      const double* Jb = in.jc + static_cast<std::int64_t>(12) * kb;
-      const std::int64_t off = kDense ? static_cast<std::int64_t>(bb) * 6 * ld + row : in.pair_offset[pair];
-      ++pair;
-      double* S = out.values + off;
-      __m256d u0a, u1a;
-      __m128d u0b, u1b;
-      {
-        const __m256d p0 = _mm256_broadcast_sd(Pb), p1 = _mm256_broadcast_sd(Pb + 1),
-                      p2 = _mm256_broadcast_sd(Pb + 2);
-        u0a = _mm256_fmadd_pd(ya[2], p2, _mm256_fmadd_pd(ya[1], p1, _mm256_mul_pd(ya[0], p0)));
-        u0b = _mm_fmadd_pd(
-            yb[2], _mm256_castpd256_pd128(p2),
-            _mm_fmadd_pd(yb[1], _mm256_castpd256_pd128(p1), _mm_mul_pd(yb[0], _mm256_castpd256_pd128(p0))));
-      }
-      {
-        const __m256d p0 = _mm256_broadcast_sd(Pb + 3), p1 = _mm256_broadcast_sd(Pb + 4),
-                      p2 = _mm256_broadcast_sd(Pb + 5);
-        u1a = _mm256_fmadd_pd(ya[2], p2, _mm256_fmadd_pd(ya[1], p1, _mm256_mul_pd(ya[0], p0)));
-        u1b = _mm_fmadd_pd(
-            yb[2], _mm256_castpd256_pd128(p2),
-            _mm_fmadd_pd(yb[1], _mm256_castpd256_pd128(p1), _mm_mul_pd(yb[0], _mm256_castpd256_pd128(p0))));
-      }
-      if (ba == bb) {  // two observations in one camera: X + X' on the diagonal block's upper triangle
-        double A0[6], A1[6], U0[6], U1[6];
-        _mm256_storeu_pd(A0, ja0);
-        _mm_storeu_pd(A0 + 4, jb0);
-        _mm256_storeu_pd(A1, ja1);
-        _mm_storeu_pd(A1 + 4, jb1);
-        _mm256_storeu_pd(U0, u0a);
-        _mm_storeu_pd(U0 + 4, u0b);
-        _mm256_storeu_pd(U1, u1a);
-        _mm_storeu_pd(U1 + 4, u1b);
-        // X = U J_b (U = J_a' N): X(:, c) = U0 Jb0[c] + U1 Jb1[c];  X' (:, c) = Jb0 U0[c] + Jb1 U1[c]
-        RankTwoUpdateUpper<6>(6, U0, U1, Jb, Jb + 6, S, ld);
-        RankTwoUpdateUpper<6>(6, Jb, Jb + 6, U0, U1, S, ld);
-        continue;
-      }
-      for (int c = 0; c < 6; ++c) {
-        double* sc = S + c * ld;
-        const __m256d y0 = _mm256_broadcast_sd(Jb + c), y1 = _mm256_broadcast_sd(Jb + 6 + c);
-        __m256d s4 = _mm256_loadu_pd(sc);
-        __m128d s2 = _mm_loadu_pd(sc + 4);
-        s4 = _mm256_fmadd_pd(u0a, y0, s4);
-        s2 = _mm_fmadd_pd(u0b, _mm256_castpd256_pd128(y0), s2);
-        s4 = _mm256_fmadd_pd(u1a, y1, s4);
-        s2 = _mm_fmadd_pd(u1b, _mm256_castpd256_pd128(y1), s2);
-        _mm256_storeu_pd(sc, s4);
-        _mm_storeu_pd(sc + 4, s2);
-      }
-    }
-  }
-}
+#include "kernels/ba/internal/schur_kernel_point6_avx2.h"
 #endif
 
 template <int kC>
@@ -406,6 +330,17 @@ int EliminatePoints(const SchurInput& in, int begin, int end, const SchurOutput&
     const double* g = in.gp + 3 * j;
     const double q[3] = {Vi[0] * g[0] + Vi[1] * g[1] + Vi[2] * g[2], Vi[3] * g[0] + Vi[4] * g[1] + Vi[5] * g[2],
                          Vi[6] * g[0] + Vi[7] * g[1] + Vi[8] * g[2]};
+    std::int64_t pair = in.dense ? 0 : in.pair_begin[j];
+#if defined(__AVX2__) && defined(__FMA__)
+    if constexpr (kC == 6) {
+      if (in.dense) {
+        FreeTermsOfPoint6<true>(in, out, ob, oe, Vi, q, pair);
+      } else {
+        FreeTermsOfPoint6<false>(in, out, ob, oe, Vi, q, pair);
+      }
+      continue;
+    }
+#endif
     int m = 0;
     for (int k = ob; k < oe; ++k) {
       const int blk = in.obs_block[k];
@@ -428,17 +363,6 @@ int EliminatePoints(const SchurInput& in, int begin, int end, const SchurOutput&
       out.scratch_index[2 * m + 1] = blk;
       ++m;
     }
-    std::int64_t pair = in.dense ? 0 : in.pair_begin[j];
-#if defined(__AVX2__) && defined(__FMA__)
-    if constexpr (kC == 6) {
-      if (in.dense) {
-        PairsOfPoint6<true>(in, out, m, pair);
-      } else {
-        PairsOfPoint6<false>(in, out, m, pair);
-      }
-      continue;
-    }
-#endif
     for (int a = 0; a < m; ++a) {
       const int ka = out.scratch_index[2 * a], ba = out.scratch_index[2 * a + 1];
       const double* Ga = out.scratch + 6 * a;

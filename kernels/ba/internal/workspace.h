@@ -16,7 +16,9 @@ struct Workspace {
   Structure structure;
   std::vector<double> jc, jp, r;             // per observation
   std::vector<double> v, gp, vinv, dpd, dp;  // per point
-  std::vector<ReducedSystem::Slot> slots;    // per worker thread
+  // The pinhole kernel's linearisation at the candidate (made while evaluating it, swapped in when it is taken).
+  std::vector<double> cand_jc, cand_jp, cand_r, cand_v, cand_gp;
+  std::vector<ReducedSystem::Slot> slots;  // per worker thread
   std::unique_ptr<ParallelExecutor> exec;
 
   const ParallelExecutor& Executor(int num_threads) {

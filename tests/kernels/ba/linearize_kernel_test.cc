@@ -2,7 +2,8 @@
 // PinholeModel::LinearizeScaled with the Huber weight (1e-12 relative), and every ISA build this CPU runs against
 // the scalar one (1e-12 relative: they differ only by FMA contraction), on a problem with fixed cameras, fixed
 // points, saliency weights and corrupted observations in the Huber's linear part; the same for the candidate
-// evaluation (back-substitution, candidate cost, model decrease) against a direct computation.
+// evaluation (back-substitution, candidate cost, model decrease) against a direct computation; and the C = 6 Schur
+// elimination kernel of every ISA against the scalar one (1e-12 relative).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -22,6 +23,7 @@ namespace {
 
 struct Output {
   std::vector<double> jc, jp, r, v, gp;
+  double cost = 0.0;  // the kernel's sum of rho at the linearisation point
 };
 
 struct Fixture {
@@ -85,8 +87,8 @@ struct Fixture {
     in.r = out.r.data();
     in.v = out.v.data();
     in.gp = out.gp.data();
-    fn(in, 0, static_cast<int>(n_pts) / 2);  // two ranges, as the chunked elimination calls it
-    fn(in, static_cast<int>(n_pts) / 2, static_cast<int>(n_pts));
+    out.cost = fn(in, 0, static_cast<int>(n_pts) / 2);  // two ranges, as the chunked elimination calls it
+    out.cost += fn(in, static_cast<int>(n_pts) / 2, static_cast<int>(n_pts));
     return out;
   }
 };
@@ -172,6 +174,27 @@ TEST(BaLinearizeKernel, EveryIsaMatchesScalar) {
     EXPECT_LT(RelativeDifference(out.r, ref.r), 1e-12) << IsaName(isa);
     EXPECT_LT(RelativeDifference(out.v, ref.v), 1e-12) << IsaName(isa);
     EXPECT_LT(RelativeDifference(out.gp, ref.gp), 1e-12) << IsaName(isa);
+    EXPECT_NEAR(out.cost, ref.cost, 1e-12 * ref.cost) << IsaName(isa);
+  }
+}
+
+// The cost the linearisation returns (BlockProblem takes it as the candidate's cost) is sum rho at X.
+TEST(BaLinearizeKernel, ReturnedCostIsTheRobustCostAtX) {
+  const Fixture f;
+  const Robust robust{f.huber};
+  double cost = 0.0;
+  int in_linear_part = 0;
+  for (const ObservationRecord& rec : f.s.obs) {
+    Eigen::Vector2d r;
+    PinholeModel::Residual(CameraState::From(f.problem.cameras[rec.camera]), f.problem.points[rec.point].p_w,
+                           Eigen::Vector2d(rec.u, rec.v), &r);
+    const double s = rec.info_weight * r.squaredNorm();
+    in_linear_part += s > f.huber * f.huber ? 1 : 0;
+    cost += robust.Rho(s);
+  }
+  ASSERT_GT(in_linear_part, 0);  // both branches of the Huber are taken
+  for (Isa isa : SupportedIsas()) {
+    EXPECT_NEAR(f.Run(SelectSchurKernels(isa).linearize_pinhole).cost, cost, 1e-12 * cost) << IsaName(isa);
   }
 }
 
@@ -182,7 +205,7 @@ struct Evaluation {
 };
 
 Evaluation Evaluate(const Fixture& f, const Output& lin, const std::vector<double>& vinv, const std::vector<double>& dc,
-                    EvaluatePinholeFn fn) {
+                    EvaluatePinholeFn fn, bool skip_cost = false) {
   const std::size_t n_pts = f.problem.points.size();
   Evaluation e;
   e.dp.assign(3 * n_pts, std::nan(""));
@@ -204,6 +227,7 @@ Evaluation Evaluate(const Fixture& f, const Output& lin, const std::vector<doubl
   in.huber_delta = f.huber;
   in.dp = e.dp.data();
   in.cand_points = e.cand.data();
+  in.skip_cost = skip_cost;
   const PinholeEvaluateSums a = fn(in, 0, static_cast<int>(n_pts) / 3);
   const PinholeEvaluateSums b = fn(in, static_cast<int>(n_pts) / 3, static_cast<int>(n_pts));
   e.sums.cost = a.cost + b.cost;
@@ -268,6 +292,102 @@ TEST(BaLinearizeKernel, EvaluationMatchesDirectComputationOnEveryIsa) {
         << IsaName(isa);
     EXPECT_LT(RelativeDifference(e.dp, ref.dp), 1e-12) << IsaName(isa);
     EXPECT_LT(RelativeDifference(e.cand, ref.cand), 1e-12) << IsaName(isa);
+    // Back-substitution only: the same step and decrease, no cost.
+    const Evaluation b = Evaluate(f, lin, vinv, dc, SelectSchurKernels(isa).evaluate_pinhole, true);
+    EXPECT_EQ(b.sums.cost, 0.0) << IsaName(isa);
+    EXPECT_EQ(b.sums.twice_decrease, e.sums.twice_decrease) << IsaName(isa);
+    EXPECT_EQ(RelativeDifference(b.dp, e.dp), 0.0) << IsaName(isa);
+  }
+}
+
+// The C = 6 Schur elimination kernel of every ISA against the scalar one on the dense layout (1e-12 relative on
+// S, wq, gc, diag(U), (V + D)^-1 and D: the AVX2 build differs by FMA contraction and summation order), with
+// fixed cameras, fixed points, and two observations of one point in one camera block (a point's observation
+// relabelled to its neighbour's block: the kernel sees only blocks).
+struct Elimination {
+  std::vector<double> values, wq, gc, ud, vinv, dpd;
+  int bad = -2;
+};
+
+Elimination Eliminate(const Fixture& f, const Output& lin, const std::vector<int>& obs_block, SchurEliminateFn fn) {
+  const int n_pts = static_cast<int>(f.problem.points.size());
+  const int dim = 6 * static_cast<int>(f.s.block_camera.size());
+  Elimination e;
+  e.values.assign(static_cast<std::size_t>(dim) * dim, 0.0);
+  e.wq.assign(dim, 0.0);
+  e.gc.assign(dim, 0.0);
+  e.ud.assign(dim, 0.0);
+  e.vinv.assign(9 * n_pts, std::nan(""));
+  e.dpd.assign(3 * n_pts, std::nan(""));
+  std::vector<double> scratch(static_cast<std::size_t>(f.s.max_obs_per_point) * kSchurScratchPerObservation);
+  std::vector<int> scratch_index(static_cast<std::size_t>(f.s.max_obs_per_point) * 2);
+  SchurInput in;
+  in.cam_dim = 6;
+  in.point_begin = f.s.point_begin.data();
+  in.obs_block = obs_block.data();
+  in.point_role = f.role.data();
+  in.jc = lin.jc.data();
+  in.jp = lin.jp.data();
+  in.r = lin.r.data();
+  in.v = lin.v.data();
+  in.gp = lin.gp.data();
+  in.inv_radius = 1.0 / 300.0;
+  in.min_diagonal = 1e-6;
+  in.max_diagonal = 1e32;
+  in.dense = true;
+  in.ld = dim;
+  SchurOutput out;
+  out.values = e.values.data();
+  out.wq = e.wq.data();
+  out.gc = e.gc.data();
+  out.u_diag = e.ud.data();
+  out.vinv = e.vinv.data();
+  out.dpd = e.dpd.data();
+  out.scratch = scratch.data();
+  out.scratch_index = scratch_index.data();
+  const int a = fn(in, 0, n_pts / 2, out);
+  const int b = fn(in, n_pts / 2, n_pts, out);
+  e.bad = a >= 0 ? a : b;
+  return e;
+}
+
+TEST(BaSchurKernel, EveryIsaMatchesScalarForSixParameterCameras) {
+  const Fixture f;
+  const Output lin = f.Run(&f64_linearize_pinhole__scalar);
+  // Observations are point-major: relabel the second free-camera observation of some points to the block of the
+  // first, so those points have two observations in one camera.
+  std::vector<int> obs_block = f.obs_block;
+  int relabelled = 0;
+  for (int j = 0; j < static_cast<int>(f.problem.points.size()); j += 5) {
+    if (f.role[j] != kPointEliminate) continue;
+    int first = -1;
+    for (int k = f.s.point_begin[j]; k < f.s.point_begin[j + 1]; ++k) {
+      if (obs_block[k] < 0) continue;
+      if (first < 0) {
+        first = k;
+      } else {
+        obs_block[k] = obs_block[first];
+        ++relabelled;
+        break;
+      }
+    }
+  }
+  ASSERT_GT(relabelled, 0);
+  const Elimination ref = Eliminate(f, lin, obs_block, &f64_schur_eliminate_2x3x6__scalar);
+  ASSERT_EQ(ref.bad, -1);
+  double off_diagonal = 0.0;  // the pair terms reached S
+  const int dim = static_cast<int>(ref.wq.size());
+  for (int c = 6; c < dim; ++c) off_diagonal = std::max(off_diagonal, std::abs(ref.values[c * dim]));
+  ASSERT_GT(off_diagonal, 0.0);
+  for (Isa isa : SupportedIsas()) {
+    const Elimination e = Eliminate(f, lin, obs_block, SelectSchurKernels(isa).c6);
+    EXPECT_EQ(e.bad, -1) << IsaName(isa);
+    EXPECT_LT(RelativeDifference(e.values, ref.values), 1e-12) << IsaName(isa);
+    EXPECT_LT(RelativeDifference(e.wq, ref.wq), 1e-12) << IsaName(isa);
+    EXPECT_LT(RelativeDifference(e.gc, ref.gc), 1e-12) << IsaName(isa);
+    EXPECT_LT(RelativeDifference(e.ud, ref.ud), 1e-12) << IsaName(isa);
+    EXPECT_LT(RelativeDifference(e.vinv, ref.vinv), 1e-12) << IsaName(isa);
+    EXPECT_LT(RelativeDifference(e.dpd, ref.dpd), 1e-12) << IsaName(isa);
   }
 }
 
