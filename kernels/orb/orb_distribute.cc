@@ -28,15 +28,17 @@ void QuadtreeDistributor::Split(int id, std::vector<int>* out) {
   const int n = parent.end - parent.begin;
   const int counts[4] = {n - right - bottom + both, right - both, bottom - both, both};
   int p0 = parent.begin, p1 = p0 + counts[0], p2 = p1 + counts[1], p3 = p2 + counts[2];
+  // The cursor is selected with masks, not a ?: chain (which compiles to branches, and the quadrant of the next key
+  // is unpredictable).
   for (int i = parent.begin; i < parent.end; ++i) {
     const Key k = in[i];
-    const int q = (k.x >= mid_x ? 1 : 0) + (k.y >= mid_y ? 2 : 0);
-    const int dst = q == 0 ? p0 : q == 1 ? p1 : q == 2 ? p2 : p3;
-    out_keys[dst] = k;
-    p0 += q == 0;
-    p1 += q == 1;
-    p2 += q == 2;
-    p3 += q == 3;
+    const int r = k.x >= mid_x, b = k.y >= mid_y;
+    const int m0 = -((r | b) ^ 1), m1 = -(r & (b ^ 1)), m2 = -((r ^ 1) & b), m3 = -(r & b);
+    out_keys[(p0 & m0) | (p1 & m1) | (p2 & m2) | (p3 & m3)] = k;
+    p0 -= m0;
+    p1 -= m1;
+    p2 -= m2;
+    p3 -= m3;
   }
   const int bx[3] = {parent.x0, mid_x, parent.x1}, by[3] = {parent.y0, mid_y, parent.y1};
   int begin = parent.begin;
@@ -74,8 +76,8 @@ void QuadtreeDistributor::Distribute(const FastCandidate* candidates, int count,
     const FastCandidate& c = candidates[i];
     const int x = c.x - min_x, y = c.y - min_y;
     ATTSLAM_CHECK(x >= 0 && x < width && y >= 0 && y < height);
-    int col = 0;
-    while (x >= bound[col + 1]) ++col;
+    int col = 0;  // a fixed-count sum rather than a search loop, whose exit mispredicts as x jumps back each row
+    for (int b = 1; b < columns; ++b) col += x >= bound[b];
     column_of[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(col);
     ++per_column[col];
   }

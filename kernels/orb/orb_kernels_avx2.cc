@@ -37,47 +37,16 @@ inline __m256i PackU16(__m256i a, __m256i b) {
 // 8-minima at odd starts are needed; dark is the same with min and max exchanged. Saturating differences of the
 // extrema equal the extrema of the saturating differences because x -> sat(x - p) is monotonic.
 // `r` points at the rows y-3..y+3 (r[3] is the centre row); circle pixels are loads at constant column offsets.
-template <int K>
-inline __m256i Circle(const std::uint8_t* const* r, int x) {
-  return Load(r[kFastCircle[K][1] + 3] + x + kFastCircle[K][0]);
-}
-
-inline __m256i Fast9Block(const std::uint8_t* const* r, int x, __m256i floor_v) {
-  // Every arc of 9 contains k or k + 8 for each k: min_k max(I_k, I_k+8) - p bounds the bright score (dark alike).
-  // The compass pairs (0, 8) and (4, 12) alone reject most blocks of a real image before the other loads.
+// No data-dependent branch: on a textured image which blocks (and which polarity of a block) can pass the floor is
+// close to random, and the mispredictions of the former early-outs (compass bound, per-polarity bound) cost more
+// than the arc networks they skipped.
+__attribute__((always_inline)) inline __m256i Fast9Block(const std::uint8_t* const* r, int x, __m256i floor_v) {
   const __m256i p = Load(r[3] + x);
-  __m256i I[16];
-  I[0] = Circle<0>(r, x);
-  I[4] = Circle<4>(r, x);
-  I[8] = Circle<8>(r, x);
-  I[12] = Circle<12>(r, x);
-  __m256i ubb = _mm256_min_epu8(_mm256_max_epu8(I[0], I[8]), _mm256_max_epu8(I[4], I[12]));
-  __m256i ubd = _mm256_max_epu8(_mm256_min_epu8(I[0], I[8]), _mm256_min_epu8(I[4], I[12]));
-  __m256i ub = _mm256_subs_epu8(_mm256_max_epu8(_mm256_subs_epu8(ubb, p), _mm256_subs_epu8(p, ubd)), floor_v);
-  if (_mm256_testz_si256(ub, ub)) return _mm256_setzero_si256();
-  for (int k : {1, 2, 3}) {
-    const __m256i a = Load(r[kFastCircle[k][1] + 3] + x + kFastCircle[k][0]);
-    const __m256i b = Load(r[kFastCircle[k + 8][1] + 3] + x + kFastCircle[k + 8][0]);
-    ubb = _mm256_min_epu8(ubb, _mm256_max_epu8(a, b));
-    ubd = _mm256_max_epu8(ubd, _mm256_min_epu8(a, b));
-  }
-  for (int k : {5, 6, 7}) {
-    const __m256i a = Load(r[kFastCircle[k][1] + 3] + x + kFastCircle[k][0]);
-    const __m256i b = Load(r[kFastCircle[k + 8][1] + 3] + x + kFastCircle[k + 8][0]);
-    ubb = _mm256_min_epu8(ubb, _mm256_max_epu8(a, b));
-    ubd = _mm256_max_epu8(ubd, _mm256_min_epu8(a, b));
-  }
-  // A polarity whose bound stays at or below the floor in every lane cannot decide any output: skip its network.
-  const __m256i need_bright = _mm256_subs_epu8(_mm256_subs_epu8(ubb, p), floor_v);
-  const __m256i need_dark = _mm256_subs_epu8(_mm256_subs_epu8(p, ubd), floor_v);
-  const bool bright_needed = !_mm256_testz_si256(need_bright, need_bright);
-  const bool dark_needed = !_mm256_testz_si256(need_dark, need_dark);
-  if (!bright_needed && !dark_needed) return _mm256_setzero_si256();
   auto at = [&](int k) { return Load(r[kFastCircle[k & 15][1] + 3] + x + kFastCircle[k & 15][0]); };
   // One polarity at a time, reloading circle pixels (L1 hits) instead of keeping 16 vectors live.
   __m256i m4[8];
   __m256i bright = _mm256_setzero_si256();
-  if (bright_needed) {
+  {
     __m256i m2[8];
     for (int j = 0; j < 8; ++j) m2[j] = _mm256_min_epu8(at(2 * j + 1), at(2 * j + 2));
     for (int j = 0; j < 8; ++j) m4[j] = _mm256_min_epu8(m2[j], m2[(j + 1) & 7]);
@@ -87,7 +56,7 @@ inline __m256i Fast9Block(const std::uint8_t* const* r, int x, __m256i floor_v) 
     }
   }
   __m256i dark = _mm256_set1_epi8(-1);
-  if (dark_needed) {
+  {
     __m256i m2[8];
     for (int j = 0; j < 8; ++j) m2[j] = _mm256_max_epu8(at(2 * j + 1), at(2 * j + 2));
     for (int j = 0; j < 8; ++j) m4[j] = _mm256_max_epu8(m2[j], m2[(j + 1) & 7]);
@@ -250,30 +219,28 @@ int u8_nms3x3_row__avx2(const std::uint8_t* row, std::ptrdiff_t stride, int x_be
   if (x_end - x_begin < 32) return u8_nms3x3_row__scalar(row, stride, x_begin, x_end, xs);
   int n = 0;
   int done = x_begin;  // pixels before this were reported already
+  // No data-dependent branch: whether a block holds a corner is close to a coin flip on a textured image, and the
+  // mispredictions cost more than the suppression of an empty block.
   for (int x = x_begin;; x += 32) {
     if (x > x_end - 32) x = x_end - 32;
     const __m256i c = Load(row + x);
-    if (!_mm256_testz_si256(c, c)) {
-      const std::uint8_t* up = row - stride + x;
-      const std::uint8_t* down = row + stride + x;
-      __m256i m = _mm256_max_epu8(Load(row + x - 1), Load(row + x + 1));
-      m = _mm256_max_epu8(m, _mm256_max_epu8(Load(up - 1), Load(up)));
-      m = _mm256_max_epu8(m, _mm256_max_epu8(Load(up + 1), Load(down - 1)));
-      m = _mm256_max_epu8(m, _mm256_max_epu8(Load(down), Load(down + 1)));
-      std::uint32_t bits = static_cast<std::uint32_t>(_mm256_movemask_epi8(GreaterU8(c, m)));
-      if (done > x) bits &= ~0u << (done - x);
-      if (bits != 0) {
-        // Branch-free left-pack, 8 lanes per step: a loop over set bits mispredicts on every corner.
-        for (int q = 0; q < 4; ++q) {
-          const unsigned byte = (bits >> (8 * q)) & 0xff;
-          std::uint64_t packed;
-          std::memcpy(&packed, kPack.index[byte], 8);
-          const __m128i idx = _mm_cvtepu8_epi16(_mm_cvtsi64_si128(static_cast<long long>(packed)));
-          _mm_storeu_si128(reinterpret_cast<__m128i*>(xs + n),
-                           _mm_add_epi16(idx, _mm_set1_epi16(static_cast<std::int16_t>(x + 8 * q))));
-          n += kPack.count[byte];
-        }
-      }
+    const std::uint8_t* up = row - stride + x;
+    const std::uint8_t* down = row + stride + x;
+    __m256i m = _mm256_max_epu8(Load(row + x - 1), Load(row + x + 1));
+    m = _mm256_max_epu8(m, _mm256_max_epu8(Load(up - 1), Load(up)));
+    m = _mm256_max_epu8(m, _mm256_max_epu8(Load(up + 1), Load(down - 1)));
+    m = _mm256_max_epu8(m, _mm256_max_epu8(Load(down), Load(down + 1)));
+    std::uint32_t bits = static_cast<std::uint32_t>(_mm256_movemask_epi8(GreaterU8(c, m)));
+    bits &= ~0u << (done - x);  // done - x is in [0, 32): 0 except on the shifted last block
+    // Branch-free left-pack, 8 lanes per step: a loop over set bits mispredicts on every corner.
+    for (int q = 0; q < 4; ++q) {
+      const unsigned byte = (bits >> (8 * q)) & 0xff;
+      std::uint64_t packed;
+      std::memcpy(&packed, kPack.index[byte], 8);
+      const __m128i idx = _mm_cvtepu8_epi16(_mm_cvtsi64_si128(static_cast<long long>(packed)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(xs + n),
+                       _mm_add_epi16(idx, _mm_set1_epi16(static_cast<std::int16_t>(x + 8 * q))));
+      n += kPack.count[byte];
     }
     done = x + 32;
     if (x == x_end - 32) break;
