@@ -2,29 +2,15 @@
 // below, this test binary only) and the OpenCV buffers it writes (the output map) keep their storage.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include <opencv2/core.hpp>
 
 #include "runtime/saliency/saliency_source.h"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/allocation_counter.h"
 
 namespace attslam::saliency {
 namespace {
+
+using Counter = attslam::testing::AllocationCounter;
 
 TEST(SaliencyAllocation, WarmSalNavNetFramesDoNotAllocate) {
   for (const char* file : {"salnavnet_lite_int8.safetensors", "salnavnet_lite_f32.safetensors"}) {
@@ -43,21 +29,21 @@ TEST(SaliencyAllocation, WarmSalNavNetFramesDoNotAllocate) {
     ASSERT_TRUE((*net)->Predict(frames[1], map).ok());
     const std::uint8_t* storage = map.data;
     for (int i = 2; i < 5; ++i) {
-      g_allocations = 0;
-      g_counting = true;
+      Counter::Reset();
+      Counter::Arm(true);
       const Status st = (*net)->Predict(frames[i], map);
-      g_counting = false;
+      Counter::Arm(false);
       ASSERT_TRUE(st.ok());
-      EXPECT_EQ(g_allocations.load(), 0) << "frame " << i;
+      EXPECT_EQ(Counter::Count(), 0) << "frame " << i;
       EXPECT_EQ(map.data, storage) << "frame " << i << ": the output map was reallocated";
     }
     // The counter counts: loading a model allocates.
-    g_allocations = 0;
-    g_counting = true;
+    Counter::Reset();
+    Counter::Arm(true);
     auto again = SalNavNetSaliency::Load(std::string(ATTSLAM_SOURCE_DIR "/quantized_models/salnavnet/") + file);
-    g_counting = false;
+    Counter::Arm(false);
     ASSERT_TRUE(again.ok());
-    EXPECT_GT(g_allocations.load(), 0);
+    EXPECT_GT(Counter::Count(), 0);
   }
 }
 

@@ -4,35 +4,21 @@
 
 #include <unistd.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <filesystem>
-#include <new>
 #include <vector>
 
 #include "runtime/core/camera.h"
 #include "runtime/io/sequence.h"
 #include "runtime/slam/system.h"
 #include "runtime/synth/synthesize.h"
+#include "tests/support/allocation_counter.h"
 
-namespace {
-// Counts operator new calls while armed (this test binary only).
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace attslam::slam {
 namespace {
 
 namespace fs = std::filesystem;
+using Counter = attslam::testing::AllocationCounter;
 
 TEST(TrackingAllocation, WarmFramesWithoutKeyFramesDoNotAllocate) {
   const fs::path dir = fs::temp_directory_path() / ("attslam_alloc_" + std::to_string(::getpid()));
@@ -57,20 +43,20 @@ TEST(TrackingAllocation, WarmFramesWithoutKeyFramesDoNotAllocate) {
   bool previous_keyframe = true;
   for (std::size_t i = 0; i < images.size(); ++i) {
     const bool warm = i >= 40;  // buffers have grown to their working size
-    g_allocations = 0;
-    g_counting = warm;
+    Counter::Reset();
+    Counter::Arm(warm);
     Result<tracking::FrameResult> r = (*system)->ProcessFrame(images[i], static_cast<std::int64_t>(i),
                                                               seq->frames[i].t_ns);
-    g_counting = false;
+    Counter::Arm(false);
     ASSERT_TRUE(r.ok());
     if (warm && r->tracked && !r->keyframe && !previous_keyframe) {
       ++checked;
-      if (g_allocations.load() != 0) {
+      if (Counter::Count() != 0) {
         ++allocating;
-        ADD_FAILURE() << "frame " << i << ": " << g_allocations.load() << " allocations";
+        ADD_FAILURE() << "frame " << i << ": " << Counter::Count() << " allocations";
       }
     }
-    if (warm && r->keyframe) keyframe_allocations += g_allocations.load();
+    if (warm && r->keyframe) keyframe_allocations += Counter::Count();
     previous_keyframe = r->keyframe;
   }
   EXPECT_GE(checked, 50);

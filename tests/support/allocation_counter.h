@@ -1,0 +1,52 @@
+// Counting operator new in a test binary, to assert that a warm hot path allocates nothing.
+//
+// Include this header in exactly ONE source file of a test executable: it defines the replacement global
+// operator new / delete (a program may have one). Arm the counter around the code under test:
+//
+//   attslam::testing::AllocationCounter::Reset();
+//   attslam::testing::AllocationCounter::Arm(true);
+//   ... code under test ...
+//   attslam::testing::AllocationCounter::Arm(false);
+//   EXPECT_EQ(attslam::testing::AllocationCounter::Count(), 0);
+//
+// The replacement returns std::malloc memory and frees with std::free, so memory allocated before or after arming
+// is handled the same way. OpenCV's cv::Mat buffers come from cv::fastMalloc, not operator new: check their
+// storage pointers separately.
+#pragma once
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace attslam::testing {
+
+class AllocationCounter {
+ public:
+  static void Reset() { count().store(0, std::memory_order_relaxed); }
+  static void Arm(bool on) { armed().store(on, std::memory_order_relaxed); }
+  static long Count() { return count().load(std::memory_order_relaxed); }
+  static void Record() {
+    if (armed().load(std::memory_order_relaxed)) count().fetch_add(1, std::memory_order_relaxed);
+  }
+
+ private:
+  // Function-local statics: usable from operator new during static initialisation.
+  static std::atomic<bool>& armed() {
+    static std::atomic<bool> a{false};
+    return a;
+  }
+  static std::atomic<long>& count() {
+    static std::atomic<long> c{0};
+    return c;
+  }
+};
+
+}  // namespace attslam::testing
+
+void* operator new(std::size_t n) {
+  attslam::testing::AllocationCounter::Record();
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
