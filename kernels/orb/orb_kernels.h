@@ -59,8 +59,9 @@ using ResizeVRowFn = void (*)(const std::int16_t* h0, const std::int16_t* h1, in
 // FAST-9 score of every pixel of [x_begin, x_end) on the row at `row` (reads rows -3..+3, columns -3..+3):
 //   s = max(sat(max_a min_{k in arc a} I_k - p), sat(p - min_a max_{k in arc a} I_k))
 // over the 16 arcs of 9 contiguous pixels of the radius-3 Bresenham circle; p is a FAST-9 corner at threshold t
-// iff s > t. out[x] = s > floor ? s : 0 (scores at or below the lowest threshold in use carry no information, and
-// the floor lets SIMD paths skip blocks whose upper bound is below it).
+// iff s > t. out[x] = s > floor ? s : 0 (scores at or below the lowest threshold in use carry no information). The
+// NEON path uses the floor to skip blocks whose upper bound is below it; the AVX2 path does not skip, because on
+// x86 the mispredicted early exits cost more than the arc networks they saved.
 using Fast9ScoreRowFn = void (*)(const std::uint8_t* row, std::ptrdiff_t stride, int x_begin, int x_end, int floor,
                                  std::uint8_t* out);
 // out[x] = max over `rows` rows starting at `first` of first[r stride + x], x in [x_begin, x_end).
