@@ -17,6 +17,7 @@ Only Debian's python3-torch (and python3-numpy, which it pulls in) is needed; no
 import json
 import math
 import struct
+import sys
 from collections import OrderedDict
 
 import torch
@@ -196,6 +197,7 @@ def infer_width_multiplier(sd, source):
 def write_safetensors(path, tensors, metadata):
     """tensors: {name: torch tensor}; written F32/I32/I8 little-endian, header padded to 8, largest dtype first,
     as kernels/cnn/safetensors.cc writes them."""
+    assert sys.byteorder == "little", "safetensors data is little-endian"
     dtype_names = {torch.float32: ("F32", 4), torch.int32: ("I32", 4), torch.int8: ("I8", 1), torch.uint8: ("U8", 1)}
     items = sorted(tensors.items(), key=lambda kv: -dtype_names[kv[1].dtype][1])
     header = {"__metadata__": metadata}
@@ -204,7 +206,7 @@ def write_safetensors(path, tensors, metadata):
     for name, t in items:
         t = t.contiguous()
         dname, size = dtype_names[t.dtype]
-        raw = t.numpy().astype(t.numpy().dtype.newbyteorder("<"), copy=False).tobytes()
+        raw = t.numpy().tobytes()  # the host is little-endian (asserted above), as the format requires
         assert len(raw) == t.numel() * size
         header[name] = {"dtype": dname, "shape": list(t.shape), "data_offsets": [offset, offset + len(raw)]}
         blobs.append(raw)

@@ -249,7 +249,8 @@ int RunEvalSub(const ArgList& args) {
     PrintError("model", isa.status().WithContext("--isa"));
     return kExitUsage;
   }
-  Result<std::vector<eval::SaliencySample>> samples = eval::ReadSaliencySplit(*split, *data, args.Get("which").value_or("val"));
+  Result<std::vector<eval::SaliencySample>> samples =
+      eval::ReadSaliencySplit(*split, *data, args.Get("which").value_or("val"));
   if (!samples.ok()) {
     PrintError("model", samples.status());
     return kExitFailure;
@@ -276,9 +277,14 @@ int RunEvalSub(const ArgList& args) {
   if (args.Has("json")) {
     nlohmann::json j = nlohmann::json::array();
     for (const eval::SaliencyEvalRow& r : rows) {
-      nlohmann::json o = {{"source", r.source}, {"dataset", r.dataset}, {"images", r.images},
-                          {"cc", r.mean.cc}, {"kl", r.mean.kl}, {"sim", r.mean.sim},
-                          {"ms_per_image", r.ms_per_image}, {"images_with_fixations", r.images_with_fixations}};
+      nlohmann::json o = {{"source", r.source},
+                          {"dataset", r.dataset},
+                          {"images", r.images},
+                          {"cc", r.mean.cc},
+                          {"kl", r.mean.kl},
+                          {"sim", r.mean.sim},
+                          {"ms_per_image", r.ms_per_image},
+                          {"images_with_fixations", r.images_with_fixations}};
       if (r.images_with_fixations > 0) o["nss"] = r.mean.nss, o["auc_judd"] = r.mean.auc_judd;
       j.push_back(o);
     }
@@ -295,9 +301,10 @@ int RunEvalSub(const ArgList& args) {
                 Fixed(r.mean.sim, 3).c_str(), fix ? Fixed(r.mean.auc_judd, 3).c_str() : "n/a",
                 Fixed(r.ms_per_image, 1).c_str());
   }
-  std::printf("\nNSS and AUC-Judd are means over the images with fixation points (%d of %d in \"all\"); CC, KL, SIM\n"
-              "over every image. Each image is scored at its own resolution.\n",
-              rows.back().images_with_fixations, rows.back().images);
+  std::printf(
+      "\nNSS and AUC-Judd are means over the images with fixation points (%d of %d in \"all\"); CC, KL, SIM\n"
+      "over every image. Each image is scored at its own resolution.\n",
+      rows.back().images_with_fixations, rows.back().images);
   return kExitOk;
 }
 
@@ -351,9 +358,13 @@ int RunCompareSub(const ArgList& args) {
   }
   const double mean = sum / static_cast<double>(images->size());
   if (args.Has("json")) {
-    std::printf("%s\n", nlohmann::json{{"a", args.positionals()[1]}, {"b", args.positionals()[2]},
-                                       {"frames", images->size()}, {"cc_mean", mean}, {"cc_min", lo}}
-                             .dump(2).c_str());
+    std::printf("%s\n", nlohmann::json{{"a", args.positionals()[1]},
+                                       {"b", args.positionals()[2]},
+                                       {"frames", images->size()},
+                                       {"cc_mean", mean},
+                                       {"cc_min", lo}}
+                            .dump(2)
+                            .c_str());
   } else {
     std::printf("%s vs %s on %zu frames of %s: CC mean %.4f, min %.4f\n", m[0]->name().c_str(), m[1]->name().c_str(),
                 images->size(), frames_dir->c_str(), mean, lo);
@@ -410,8 +421,8 @@ int RunModel(const ArgList& args) {
   if (sub == "info") return RunInfoSub(args);
   if (sub == "quantize") return RunQuantizeSub(args);
   if (sub == "eval") return RunEvalSub(args);
-  PrintError("model", Status::InvalidArgument("unknown subcommand '" + sub +
-                                              "': expected info, quantize, eval or compare"));
+  PrintError("model",
+             Status::InvalidArgument("unknown subcommand '" + sub + "': expected info, quantize, eval or compare"));
   return kExitUsage;
 }
 

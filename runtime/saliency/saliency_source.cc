@@ -125,7 +125,9 @@ void SalNavNetSaliency::Reset() {
   if (f32_) f32_->Reset();
 }
 
-float SalNavNetSaliency::last_lambda() const { return q8_ ? q8_->last_lambda() : f32_->last_lambda(); }
+float SalNavNetSaliency::last_lambda() const {
+  return q8_ ? q8_->last_lambda() : f32_->last_lambda();
+}
 
 Status CenterBiasSaliency::Predict(const cv::Mat& frame, cv::Mat& map) {
   ATTSLAM_RETURN_IF_ERROR(CheckFrame(frame, name()));

@@ -60,7 +60,7 @@ class SalNavNetSaliency final : public SaliencySource {
   // Loads an f32 or int8 model file (the precision is read from its metadata). `isa` picks the int8 kernels
   // (the best variant of that level the CPU has). Errors name the file and the tensor or field.
   static Result<std::unique_ptr<SalNavNetSaliency>> Load(const std::string& path,
-                                                          kernels::Isa isa = kernels::BestIsa());
+                                                         kernels::Isa isa = kernels::BestIsa());
   Status Predict(const cv::Mat& frame, cv::Mat& map) override;
   void Reset() override;
   std::string name() const override { return name_; }
@@ -78,8 +78,8 @@ class SalNavNetSaliency final : public SaliencySource {
   std::unique_ptr<kernels::cnn::NetworkQ8> q8_;
   std::string name_;
   AreaResizer resizer_;
-  cv::Mat bgr_, resized_;                    // frame as BGR; at network size
-  kernels::cnn::TensorF32 frame_map_;        // sigmoid map at frame size
+  cv::Mat bgr_, resized_;              // frame as BGR; at network size
+  kernels::cnn::TensorF32 frame_map_;  // sigmoid map at frame size
   const kernels::cnn::TensorF32* last_output_ = nullptr;
 };
 

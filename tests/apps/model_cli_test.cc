@@ -93,13 +93,13 @@ TEST(ModelCli, ComparesTwoModelsAndEvaluatesOnASplit) {
   const std::string data = (dir / "data").string();
   EXPECT_EQ(RunModelCli({"compare", f32, other, "--frames", (dir / "frames").string()}), kExitOk);
   EXPECT_EQ(RunModelCli({"eval", f32, "--data", data, "--split", split.string(), "--json"}), kExitOk);
-  EXPECT_EQ(RunModelCli({"eval", f32, "--data", data}), kExitUsage);                      // no --split
+  EXPECT_EQ(RunModelCli({"eval", f32, "--data", data}), kExitUsage);  // no --split
   EXPECT_EQ(RunModelCli({"eval", f32, "--data", data, "--split", split.string(), "--isa", "sse9"}), kExitUsage);
   EXPECT_EQ(RunModelCli({"eval", f32, "--data", data, "--split", (dir / "none.csv").string()}), kExitFailure);
   EXPECT_EQ(RunModelCli({"eval", f32, "--data", (dir / "elsewhere").string(), "--split", split.string()}),
             kExitFailure);  // the listed image does not exist under that root
   EXPECT_EQ(RunModelCli({"compare", f32, "--frames", (dir / "frames").string()}), kExitUsage);  // one model
-  EXPECT_EQ(RunModelCli({"compare", f32, other}), kExitUsage);                                   // no --frames
+  EXPECT_EQ(RunModelCli({"compare", f32, other}), kExitUsage);                                  // no --frames
   EXPECT_EQ(RunModelCli({"info", f32, other}), kExitUsage);
   fs::remove_all(dir);
 }

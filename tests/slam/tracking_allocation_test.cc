@@ -13,7 +13,6 @@
 #include "runtime/synth/synthesize.h"
 #include "tests/support/allocation_counter.h"
 
-
 namespace attslam::slam {
 namespace {
 
@@ -45,8 +44,8 @@ TEST(TrackingAllocation, WarmFramesWithoutKeyFramesDoNotAllocate) {
     const bool warm = i >= 40;  // buffers have grown to their working size
     Counter::Reset();
     Counter::Arm(warm);
-    Result<tracking::FrameResult> r = (*system)->ProcessFrame(images[i], static_cast<std::int64_t>(i),
-                                                              seq->frames[i].t_ns);
+    Result<tracking::FrameResult> r =
+        (*system)->ProcessFrame(images[i], static_cast<std::int64_t>(i), seq->frames[i].t_ns);
     Counter::Arm(false);
     ASSERT_TRUE(r.ok());
     if (warm && r->tracked && !r->keyframe && !previous_keyframe) {

@@ -194,6 +194,23 @@ inline void TwoCombinations(int C, const double* __restrict x0, const double* __
   }
 }
 
+#if defined(__AVX2__) && defined(__FMA__)
+// One full 6-row column of a 6x6 block: S(:, c) += U0 y0 + U1 y1, with U0, U1 held as 4 + 2 lanes and y0, y1 the
+// column's two scalars (FMA order U0 then U1). The innermost step of the 6-camera diagonal and pair updates.
+inline void RankTwoColumn6(double* __restrict sc, __m256d u0a, __m128d u0b, __m256d u1a, __m128d u1b, double y0s,
+                           double y1s) {
+  const __m256d y0 = _mm256_set1_pd(y0s), y1 = _mm256_set1_pd(y1s);
+  __m256d s4 = _mm256_loadu_pd(sc);
+  __m128d s2 = _mm_loadu_pd(sc + 4);
+  s4 = _mm256_fmadd_pd(u0a, y0, s4);
+  s2 = _mm_fmadd_pd(u0b, _mm256_castpd256_pd128(y0), s2);
+  s4 = _mm256_fmadd_pd(u1a, y1, s4);
+  s2 = _mm_fmadd_pd(u1b, _mm256_castpd256_pd128(y1), s2);
+  _mm256_storeu_pd(sc, s4);
+  _mm_storeu_pd(sc + 4, s2);
+}
+#endif
+
 // Diagonal block of camera a: S += J' M J with M = [m00 m01; m01 m11] symmetric, upper triangle only (all the
 // solvers read). Also gc += J' r, wq += J' p, u_diag += squared column norms of J.
 template <int kC>
@@ -217,18 +234,7 @@ inline void DiagonalTerms(int C, const double* __restrict J0, const double* __re
       s4 = _mm256_fmadd_pd(u1a, _mm256_broadcast_sd(J1 + c), s4);
       _mm256_storeu_pd(sc, s4);
     }
-    for (int c = 4; c < 6; ++c) {
-      double* sc = S + c * ld;
-      const __m256d y0 = _mm256_broadcast_sd(J0 + c), y1 = _mm256_broadcast_sd(J1 + c);
-      __m256d s4 = _mm256_loadu_pd(sc);
-      __m128d s2 = _mm_loadu_pd(sc + 4);
-      s4 = _mm256_fmadd_pd(u0a, y0, s4);
-      s2 = _mm_fmadd_pd(u0b, _mm256_castpd256_pd128(y0), s2);
-      s4 = _mm256_fmadd_pd(u1a, y1, s4);
-      s2 = _mm_fmadd_pd(u1b, _mm256_castpd256_pd128(y1), s2);
-      _mm256_storeu_pd(sc, s4);
-      _mm_storeu_pd(sc + 4, s2);
-    }
+    for (int c = 4; c < 6; ++c) RankTwoColumn6(S + c * ld, u0a, u0b, u1a, u1b, J0[c], J1[c]);
     // gc += J' r, wq += J' p, ud += J0^2 + J1^2 (elementwise)
     const __m256d r0 = _mm256_set1_pd(r[0]), r1 = _mm256_set1_pd(r[1]);
     const __m256d q0 = _mm256_set1_pd(p0), q1 = _mm256_set1_pd(p1);

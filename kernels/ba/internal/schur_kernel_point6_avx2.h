@@ -72,17 +72,7 @@ inline void FreeTermsOfPoint6(const SchurInput& in, const SchurOutput& out, int 
       s4 = _mm256_fmadd_pd(u1a, _mm256_broadcast_sd(J + 6 + c), s4);
       _mm256_storeu_pd(sc, s4);
     }
-    for (int c = 4; c < 6; ++c, sc += ld) {
-      const __m256d y0 = _mm256_broadcast_sd(J + c), y1 = _mm256_broadcast_sd(J + 6 + c);
-      __m256d s4 = _mm256_loadu_pd(sc);
-      __m128d s2 = _mm_loadu_pd(sc + 4);
-      s4 = _mm256_fmadd_pd(u0a, y0, s4);
-      s2 = _mm_fmadd_pd(u0b, _mm256_castpd256_pd128(y0), s2);
-      s4 = _mm256_fmadd_pd(u1a, y1, s4);
-      s2 = _mm_fmadd_pd(u1b, _mm256_castpd256_pd128(y1), s2);
-      _mm256_storeu_pd(sc, s4);
-      _mm_storeu_pd(sc + 4, s2);
-    }
+    for (int c = 4; c < 6; ++c, sc += ld) RankTwoColumn6(sc, u0a, u0b, u1a, u1b, J[c], J[6 + c]);
     // gc += J' r, wq += J' (P q), ud += J0^2 + J1^2 (elementwise)
     const double* r = in.r + 2 * static_cast<std::int64_t>(k);
     const __m256d r0 = _mm256_broadcast_sd(r), r1 = _mm256_broadcast_sd(r + 1);
@@ -151,17 +141,7 @@ inline void FreeTermsOfPoint6(const SchurInput& in, const SchurOutput& out, int 
         RankTwoUpdateUpper<6>(6, Jb, Jb + 6, U0, U1, sc, ld);
         continue;
       }
-      for (int c = 0; c < 6; ++c, sc += ld) {
-        const __m256d y0 = _mm256_broadcast_sd(Jb + c), y1 = _mm256_broadcast_sd(Jb + 6 + c);
-        __m256d s4 = _mm256_loadu_pd(sc);
-        __m128d s2 = _mm_loadu_pd(sc + 4);
-        s4 = _mm256_fmadd_pd(u0a, y0, s4);
-        s2 = _mm_fmadd_pd(u0b, _mm256_castpd256_pd128(y0), s2);
-        s4 = _mm256_fmadd_pd(u1a, y1, s4);
-        s2 = _mm_fmadd_pd(u1b, _mm256_castpd256_pd128(y1), s2);
-        _mm256_storeu_pd(sc, s4);
-        _mm_storeu_pd(sc + 4, s2);
-      }
+      for (int c = 0; c < 6; ++c, sc += ld) RankTwoColumn6(sc, u0a, u0b, u1a, u1b, Jb[c], Jb[6 + c]);
     }
   }
 }
