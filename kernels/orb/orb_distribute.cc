@@ -89,6 +89,25 @@ void QuadtreeDistributor::PrepareGrid(int width, int height, int target) {
     FillUnit(x0, 0, x1, height, 0, depth, c, g.offset.data(), g.unit.data());
   }
   FillAxis(0, height, 0, depth, 0, 0, 1, g.y_code.data());
+  // What RunBinned sizes per call is bounded by the cells of the binned depth (it descends only above it).
+  const std::size_t cells = static_cast<std::size_t>(g.cells(depth));
+  ids_.reserve(cells + 1);
+  next_ids_.reserve(cells + 1);
+  split_order_.reserve(cells);
+  split_.reserve(cells);
+  winners_.reserve(4 * cells + 1);
+  count_.reserve(static_cast<std::size_t>(g.offset.back()));
+  best_.reserve(static_cast<std::size_t>(g.offset.back()));
+  cell_start_.reserve(cells + 1);
+  cell_fill_.reserve(cells);
+}
+
+void QuadtreeDistributor::Reserve(int candidates) {
+  const std::size_t n = static_cast<std::size_t>(std::max(candidates, 0));
+  flag_.reserve(n);
+  by_count_.reserve(n + 2);  // counts of one cell are at most the candidates
+  buffer_[0].reserve(n);
+  buffer_[1].reserve(n);
 }
 
 bool QuadtreeDistributor::RunBinned(int target) {

@@ -35,6 +35,10 @@ class QuadtreeDistributor {
   // to *selected (cleared first). keep < 0 keeps every node's winner.
   void Distribute(const FastCandidate* candidates, int count, int min_x, int min_y, int max_x, int max_y, int target,
                   std::vector<int>* selected, int keep = -1);
+  // Capacity for up to `candidates` candidates per call, so that calls up to that many do not allocate once the
+  // region size has been seen (a larger call grows the buffers once; a dense cluster may grow the general tree's
+  // node lists once).
+  void Reserve(int candidates);
 
  private:
   // The cell tables of one region size and target. Cells of depth d (columns x 4^d, in quadrant order within each

@@ -206,6 +206,9 @@ void ProcessLevel(const OrbKernels& k, const OrbExtractorOptions& o, OrbLevel* L
   t0 = Clock::now();
   const int e = o.edge_threshold;
   const int regions = static_cast<int>(std::lround(static_cast<double>(o.regions_per_feature) * L->info.budget));
+  // Grows the distributor's buffers in the frame the candidate list grew in (a no-op otherwise), so a frame no
+  // denser than any before it allocates in neither.
+  L->distributor.Reserve(static_cast<int>(L->candidates.capacity()));
   L->distributor.Distribute(L->candidates.data(), static_cast<int>(L->candidates.size()), e - 3, e - 3,
                             L->info.width - e + 3, L->info.height - e + 3, std::max(regions, L->info.budget),
                             &L->selected, L->info.budget);

@@ -43,14 +43,45 @@ class AllocationCounter {
 
 }  // namespace attslam::testing
 
+// Every replaceable form that allocates (plain, array, and their nothrow forms, which libstdc++'s std::stable_sort
+// buffer uses) and every form that frees: a form left out would pair the sanitizer's allocator with std::free.
+// Over-aligned forms are not replaced; nothing in attslam uses them.
+namespace attslam::testing::internal {
+inline void* CountedMalloc(std::size_t n) noexcept {
+  AllocationCounter::Record();
+  return std::malloc(n == 0 ? 1 : n);
+}
+}  // namespace attslam::testing::internal
+
 void* operator new(std::size_t n) {
-  attslam::testing::AllocationCounter::Record();
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  if (void* p = attslam::testing::internal::CountedMalloc(n)) return p;
   throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  if (void* p = attslam::testing::internal::CountedMalloc(n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  return attslam::testing::internal::CountedMalloc(n);
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  return attslam::testing::internal::CountedMalloc(n);
 }
 void operator delete(void* p) noexcept {
   std::free(p);
 }
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
 void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, const std::nothrow_t&) noexcept {
   std::free(p);
 }

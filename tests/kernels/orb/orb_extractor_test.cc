@@ -1,8 +1,8 @@
 // The ORB extractor end to end on synthetic frames: every ISA gives the scalar reference's keypoints and descriptors
 // exactly (also on odd sizes and with two threads), options and images are validated, the budget follows
 // ORB-SLAM's series, buffers are reused without allocating, and the descriptor is rotation-aware.
-// The replacement operator new below returns std::malloc memory, which the library's operator delete frees with
-// std::free; GCC cannot see that pairing through inlined allocator code.
+// tests/support/allocation_counter.h replaces operator new with std::malloc memory that its operator delete frees
+// with std::free; GCC cannot see that pairing through inlined allocator code.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #endif
@@ -11,31 +11,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
-#include <cstdlib>
 #include <cstring>
-#include <new>
 #include <string>
 
 #include "kernels/orb/hamming.h"
 #include "tests/kernels/orb/orb_test_images.h"
-
-// Counts heap allocations of this test binary, to check that a warmed-up extractor does not allocate. The matching
-// deletes are replaced too: the default ones pair with the default new, and ASan reports malloc/delete mismatches.
-namespace {
-std::atomic<long long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "tests/support/allocation_counter.h"
 
 namespace attslam::kernels::orb {
 namespace {
@@ -220,12 +201,15 @@ TEST_P(OrbExtractIsa, WarmExtractorDoesNotAllocate) {
       ASSERT_TRUE(ex->Extract(a.view(), &f).ok());
       ASSERT_TRUE(ex->Extract(b.view(), &f).ok());
     }
-    const long long before = g_allocations.load();
+    using attslam::testing::AllocationCounter;
+    AllocationCounter::Reset();
+    AllocationCounter::Arm(true);
     for (int r = 0; r < 3; ++r) {
       ASSERT_TRUE(ex->Extract(a.view(), &f).ok());
       ASSERT_TRUE(ex->Extract(b.view(), &f).ok());
     }
-    EXPECT_EQ(g_allocations.load() - before, 0) << (two ? "two threads" : "one thread");
+    AllocationCounter::Arm(false);
+    EXPECT_EQ(AllocationCounter::Count(), 0) << (two ? "two threads" : "one thread");
   }
 }
 
