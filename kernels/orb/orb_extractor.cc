@@ -90,6 +90,7 @@ struct OrbExtractor::Impl {
   int width = 0, height = 0;
   std::vector<OrbLevel> levels;
   std::vector<int> own_levels, worker_levels;  // the split for two threads
+  LevelScratch own_scratch, worker_scratch;
 
   // Worker for the two-thread option: processes worker_levels whenever `generation` moves on.
   std::thread worker;
@@ -99,8 +100,8 @@ struct OrbExtractor::Impl {
   bool stop = false;
 
   void Prepare(int w, int h);
-  void RunLevels(const std::vector<int>& ids) {
-    for (int id : ids) ProcessLevel(kernels, options, &levels[static_cast<std::size_t>(id)]);
+  void RunLevels(const std::vector<int>& ids, LevelScratch* scratch) {
+    for (int id : ids) ProcessLevel(kernels, options, scratch, &levels[static_cast<std::size_t>(id)]);
   }
   void WorkerLoop() {
     long long seen = 0;
@@ -110,7 +111,7 @@ struct OrbExtractor::Impl {
       if (stop) return;
       seen = generation;
       lock.unlock();
-      RunLevels(worker_levels);
+      RunLevels(worker_levels, &worker_scratch);
       lock.lock();
       finished = seen;
       done.notify_one();
@@ -159,6 +160,11 @@ void OrbExtractor::Impl::Prepare(int w, int h) {
       worker_levels.push_back(l);
       other += area;
     }
+  }
+  AllocateScratch(w, h, &own_scratch);
+  if (!worker_levels.empty()) {
+    const OrbLevelInfo& largest = levels[static_cast<std::size_t>(worker_levels.front())].info;
+    AllocateScratch(largest.width, largest.height, &worker_scratch);
   }
 }
 
@@ -232,11 +238,11 @@ Status OrbExtractor::Extract(const ImageView& image, OrbFeatures* out) {
       ++m.generation;
     }
     m.wake.notify_one();
-    m.RunLevels(m.own_levels);
+    m.RunLevels(m.own_levels, &m.own_scratch);
     std::unique_lock<std::mutex> lock(m.mutex);
     m.done.wait(lock, [&] { return m.finished == m.generation; });
   } else {
-    m.RunLevels(m.own_levels);
+    m.RunLevels(m.own_levels, &m.own_scratch);
   }
 
   std::size_t total = 0;

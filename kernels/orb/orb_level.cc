@@ -45,11 +45,19 @@ void CellBoundaries(int size, int edge, int cell, std::vector<int>* bounds) {
 // ini_fast unless nothing in it scores above ini_fast, and the threshold pass zeroes scores at or below the cell's
 // threshold. (A first pass at ini_fast with a recomputation of the fallback cells was tried: on EuRoC about half of
 // the cells fall back, so it cost more than it saved.)
-void FastStage(const OrbKernels& k, const OrbExtractorOptions& o, OrbLevel* L) {
+void FastStage(const OrbKernels& k, const OrbExtractorOptions& o, LevelScratch* scratch, OrbLevel* L) {
   const int w = L->info.width, h = L->info.height, e = o.edge_threshold;
   const int x_begin = e, x_end = w - e;
-  std::uint8_t* score = L->score.data();
+  std::uint8_t* score = scratch->score.data();
   const std::ptrdiff_t ss = L->score_stride;
+  // The scratch holds an earlier level's scores: zero the one-pixel ring around the detection area, which is all
+  // the 3x3 suppression reads outside it, so the suppression needs no border test.
+  std::fill_n(score + (e - 1) * ss + e - 1, x_end - x_begin + 2, std::uint8_t{0});
+  std::fill_n(score + (h - e) * ss + e - 1, x_end - x_begin + 2, std::uint8_t{0});
+  for (int y = e; y < h - e; ++y) {
+    score[y * ss + e - 1] = 0;
+    score[y * ss + x_end] = 0;
+  }
   for (int y = e; y < h - e; ++y) {
     k.fast9_score_row(L->image + y * L->stride, L->stride, x_begin, x_end, o.min_fast, score + y * ss);
   }
@@ -125,14 +133,14 @@ constexpr int kBriefRadius = 19;
 // The descriptor reads the smoothed level within kBriefRadius of keypoints, which lie in [e, w - e) x [e, h - e):
 // only rows and columns within e - kBriefRadius of the border are smoothed. A column window that starts inside the
 // image reflects at its own edge, so it starts 3 px (the kernel radius) before the first column read.
-void BlurStage(const OrbKernels& k, const OrbExtractorOptions& o, OrbLevel* L) {
+void BlurStage(const OrbKernels& k, const OrbExtractorOptions& o, LevelScratch* scratch, OrbLevel* L) {
   const int w = L->info.width, h = L->info.height, margin = o.edge_threshold - kBriefRadius;
   const int x0 = std::max(0, margin - 3), x1 = std::min(w, w - margin + 3);
   const int y0 = std::max(0, margin), y1 = std::min(h, h - margin);
   const std::uint8_t* rows[7];
   for (int y = y0; y < y1; ++y) {
     for (int j = 0; j < 7; ++j) rows[j] = L->image + Reflect101(y + j - 3, h) * L->stride + x0;
-    k.gauss7_row(rows, x1 - x0, L->blur_tmp.data(), L->blurred.data() + y * L->blurred_stride + x0);
+    k.gauss7_row(rows, x1 - x0, scratch->blur_tmp.data(), scratch->blurred.data() + y * L->blurred_stride + x0);
   }
 }
 
@@ -151,15 +159,12 @@ void AllocateLevel(const OrbExtractorOptions& o, const OrbLevel* previous, OrbLe
   L->descriptors.clear();
   if (!L->info.used) return;
   L->score_stride = AlignedStride(w);
-  L->score.assign(static_cast<std::size_t>(L->score_stride * h), 0);
+  L->blurred_stride = AlignedStride(w);
   CellBoundaries(w, o.edge_threshold, o.cell_size, &L->cell_x);
   CellBoundaries(h, o.edge_threshold, o.cell_size, &L->cell_y);
   L->column_max.assign(static_cast<std::size_t>(w), 0);
   L->thresholds.assign(static_cast<std::size_t>(w), 0);
   L->xs.assign(static_cast<std::size_t>(w / 2 + 16), 0);
-  L->blurred_stride = AlignedStride(w);
-  L->blurred.assign(static_cast<std::size_t>(L->blurred_stride * h + 32), 0);
-  L->blur_tmp.assign(static_cast<std::size_t>(w + 6), 0);
   // Capacity for a typical frame up front; a denser frame grows these once and keeps the capacity.
   const std::size_t budget = static_cast<std::size_t>(L->info.budget) + 8;
   L->candidates.reserve(std::max<std::size_t>(budget * 16, static_cast<std::size_t>(w * h / 64)));
@@ -169,6 +174,13 @@ void AllocateLevel(const OrbExtractorOptions& o, const OrbLevel* previous, OrbLe
   L->jobs.reserve(budget);
   L->keypoints.reserve(budget);
   L->descriptors.reserve(32 * budget);
+}
+
+void AllocateScratch(int width, int height, LevelScratch* scratch) {
+  const std::size_t area = static_cast<std::size_t>(AlignedStride(width) * height);
+  scratch->score.assign(area, 0);
+  scratch->blurred.assign(area + 32, 0);
+  scratch->blur_tmp.assign(static_cast<std::size_t>(width + 6), 0);
 }
 
 void ResizeLevel(const OrbKernels& k, const OrbLevel& previous, OrbLevel* L) {
@@ -193,14 +205,14 @@ void ResizeLevel(const OrbKernels& k, const OrbLevel& previous, OrbLevel* L) {
   }
 }
 
-void ProcessLevel(const OrbKernels& k, const OrbExtractorOptions& o, OrbLevel* L) {
+void ProcessLevel(const OrbKernels& k, const OrbExtractorOptions& o, LevelScratch* scratch, OrbLevel* L) {
   LevelTimes& t = L->times;
   t = {t.pyramid_ms};
   L->keypoints.clear();
   L->descriptors.clear();
   if (!L->info.used || L->info.budget <= 0) return;
   auto t0 = Clock::now();
-  FastStage(k, o, L);
+  FastStage(k, o, scratch, L);
   t.fast_ms = MsSince(t0);
 
   t0 = Clock::now();
@@ -220,12 +232,12 @@ void ProcessLevel(const OrbKernels& k, const OrbExtractorOptions& o, OrbLevel* L
   t.orient_ms = MsSince(t0);
 
   t0 = Clock::now();
-  BlurStage(k, o, L);
+  BlurStage(k, o, scratch, L);
   t.blur_ms = MsSince(t0);
 
   t0 = Clock::now();
   L->descriptors.resize(32 * L->jobs.size());
-  k.brief(L->blurred.data(), L->blurred_stride, L->jobs.data(), static_cast<int>(L->jobs.size()),
+  k.brief(scratch->blurred.data(), L->blurred_stride, L->jobs.data(), static_cast<int>(L->jobs.size()),
           L->descriptors.data());
   t.describe_ms = MsSince(t0);
 }

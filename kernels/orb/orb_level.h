@@ -25,9 +25,8 @@ struct OrbLevel {
   ResizePlan plan;                   // from the previous level (levels >= 1)
   std::vector<std::int16_t> h_rows;  // two horizontally resampled rows of the previous level
 
-  // FAST: scores, zero outside [e, w - e) x [e, h - e) so the 3x3 suppression needs no border test.
-  std::vector<std::uint8_t> score;
-  std::ptrdiff_t score_stride = 0;
+  // Row strides of this level's FAST scores and smoothed image in the thread's LevelScratch.
+  std::ptrdiff_t score_stride = 0, blurred_stride = 0;
   std::vector<int> cell_x, cell_y;  // cell boundaries (detection area), cells = size() - 1
   std::vector<std::uint8_t> column_max, thresholds;
   std::vector<std::uint16_t> xs;
@@ -38,22 +37,28 @@ struct OrbLevel {
   std::vector<std::int32_t> xy, moments;
   std::vector<BriefJob> jobs;
 
-  std::vector<std::uint8_t> blurred;  // same geometry as the image
-  std::ptrdiff_t blurred_stride = 0;
-  std::vector<std::uint16_t> blur_tmp;
-
   // Results in level pixels, and their descriptors.
   std::vector<Keypoint> keypoints;
   std::vector<std::uint8_t> descriptors;
   LevelTimes times;
 };
 
+// The whole-level buffers that only live while a level is processed: one set per thread, shared by the levels
+// that thread runs one after the other, so they stay in cache from level to level instead of one cold set per level.
+struct LevelScratch {
+  std::vector<std::uint8_t> score;    // FAST scores; ProcessLevel zeroes the ring around the detection area
+  std::vector<std::uint8_t> blurred;  // the smoothed level
+  std::vector<std::uint16_t> blur_tmp;
+};
+
 // Sizes every buffer of `level` for info.width x info.height (`previous` is the level above, or nullptr for 0).
 void AllocateLevel(const OrbExtractorOptions& options, const OrbLevel* previous, OrbLevel* level);
+// Sizes `scratch` for levels up to width x height (level 0's size).
+void AllocateScratch(int width, int height, LevelScratch* scratch);
 // Resamples `previous` into level->storage.
 void ResizeLevel(const OrbKernels& k, const OrbLevel& previous, OrbLevel* level);
 // FAST, distribution, orientation, smoothing and descriptors of one level; fills keypoints (level-0 coordinates)
 // and descriptors, and level->times except pyramid_ms.
-void ProcessLevel(const OrbKernels& k, const OrbExtractorOptions& options, OrbLevel* level);
+void ProcessLevel(const OrbKernels& k, const OrbExtractorOptions& options, LevelScratch* scratch, OrbLevel* level);
 
 }  // namespace attslam::kernels::orb
