@@ -37,6 +37,7 @@ target_sources(attslam_kernels PRIVATE
   solver_options.cc
   synthetic_problem.cc
   internal/block_problem.cc
+  internal/block_problem_evaluate.cc
   internal/cholmod_factor.cc
   internal/linearize_kernel_scalar.cc
   internal/lm_loop.cc

@@ -1,8 +1,9 @@
 // The pinhole linearisation kernel: weighted residuals and Jacobians of every observation of a range of points,
 // with the point blocks V_j = P' P and g_j = P' r. It is what BlockProblem<PinholeModel, 6> runs before each Schur
-// elimination; one build per ISA (linearize_kernel_impl.h, same arithmetic, FMA contraction in the AVX2 one), the
-// scalar build being the reference (tests/kernels/ba/linearize_kernel_test.cc: 1e-12 relative). The math is
-// PinholeModel::LinearizeScaled's (kernels/ba/camera_models.h):
+// elimination; one build per ISA, the scalar build of linearize_kernel_impl.h being the reference
+// (tests/kernels/ba/linearize_kernel_test.cc: 1e-12 relative). The AVX2 linearisation is its own source, four
+// observations of a point per register (linearize_kernel_avx2.cc); the AVX2 evaluation is linearize_kernel_impl.h's.
+// The math is PinholeModel::LinearizeScaled's (kernels/ba/camera_models.h):
 //   p = R X + t,  r = (fx x/z + cx, fy y/z + cy) - uv,  s = w info |r|^2,  sw = sqrt(w info) sqrt(rho'(s))
 //   A = sw [fx/z  0  -fx x/z^2 ;  0  fy/z  -fy y/z^2],  J_c row i = [a_i, p x a_i],  P = A R,  r_w = sw r
 // with Huber's rho'(s) = 1 for s <= delta^2, delta / sqrt(s) beyond (delta <= 0: no kernel).

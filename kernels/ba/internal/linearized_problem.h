@@ -1,5 +1,5 @@
 // What the Levenberg-Marquardt loop needs from a BA problem, independent of the residual type and block sizes.
-// BlockProblem<Model, kC> (block_problem.cc) implements it for the compiled-in sizes and the dynamic fallback.
+// BlockProblem<Model, kC> (block_problem.h) implements it for the compiled-in sizes and the dynamic fallback.
 #pragma once
 
 #include <Eigen/Core>

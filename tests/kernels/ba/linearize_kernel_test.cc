@@ -1,9 +1,10 @@
 // The pinhole linearisation kernel (kernels/ba/internal/linearize_kernel.h): its scalar build against
 // PinholeModel::LinearizeScaled with the Huber weight (1e-12 relative), and every ISA build this CPU runs against
-// the scalar one (1e-12 relative: they differ only by FMA contraction), on a problem with fixed cameras, fixed
-// points, saliency weights and corrupted observations in the Huber's linear part; the same for the candidate
-// evaluation (back-substitution, candidate cost, model decrease) against a direct computation; and the C = 6 Schur
-// elimination kernel of every ISA against the scalar one (1e-12 relative).
+// the scalar one (1e-12 relative: they differ by FMA contraction and, in the AVX2 build's four-lane sums of V_j
+// and g_j, by summation order; every group remainder, with and without the Huber), on a problem with fixed
+// cameras, fixed points, saliency weights and corrupted observations in the Huber's linear part; the same for the
+// candidate evaluation (back-substitution, candidate cost, model decrease) against a direct computation; and the
+// C = 6 Schur elimination kernel of every ISA against the scalar one (1e-12 relative).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -35,12 +36,14 @@ struct Fixture {
   std::vector<double> points;
   double huber = std::sqrt(5.991);
 
-  Fixture() {
+  // Seven cameras: a point's observations fit two of the AVX2 kernel's groups of four; `many_views` (13 cameras,
+  // up to 12 views) gives points with three groups.
+  explicit Fixture(bool many_views = false) {
     SyntheticOptions o;
-    o.num_free_cameras = 5;
-    o.num_fixed_cameras = 2;
+    o.num_free_cameras = many_views ? 10 : 5;
+    o.num_fixed_cameras = many_views ? 3 : 2;
     o.num_points = 120;
-    o.max_views = 7;
+    o.max_views = many_views ? 12 : 7;
     o.corrupted_fraction = 0.15;
     o.seed = 23;
     problem = MakeSyntheticProblem(o).initial;
@@ -175,6 +178,91 @@ TEST(BaLinearizeKernel, EveryIsaMatchesScalar) {
     EXPECT_LT(RelativeDifference(out.v, ref.v), 1e-12) << IsaName(isa);
     EXPECT_LT(RelativeDifference(out.gp, ref.gp), 1e-12) << IsaName(isa);
     EXPECT_NEAR(out.cost, ref.cost, 1e-12 * ref.cost) << IsaName(isa);
+  }
+}
+
+// The AVX2 build linearises four observations of a point at a time: every remainder (1-3 observations left
+// over), points with up to three groups, no robust kernel as well as the Huber, and a range boundary inside the
+// point array (two calls) must give the scalar results, with nothing written for the entries a build must not
+// write (NaN-initialised: fixed cameras' J_c, fixed points' J_p).
+TEST(BaLinearizeKernel, EveryIsaMatchesScalarOnEveryGroupRemainder) {
+  Fixture f(true);
+  int remainders[4] = {0, 0, 0, 0};
+  int largest = 0;
+  for (int j = 0; j < static_cast<int>(f.problem.points.size()); ++j) {
+    const int n = f.s.point_begin[j + 1] - f.s.point_begin[j];
+    if (n > 0) ++remainders[n % 4];
+    largest = std::max(largest, n);
+  }
+  for (int r = 0; r < 4; ++r) ASSERT_GT(remainders[r], 0) << "no point with " << r << " observations mod 4";
+  ASSERT_GT(largest, 8);
+  for (const double huber : {std::sqrt(5.991), 0.0}) {
+    f.huber = huber;
+    const Output ref = f.Run(&f64_linearize_pinhole__scalar);
+    for (Isa isa : SupportedIsas()) {
+      const Output out = f.Run(SelectSchurKernels(isa).linearize_pinhole);
+      for (std::size_t i = 0; i < ref.jc.size(); ++i) {
+        ASSERT_EQ(std::isnan(out.jc[i]), std::isnan(ref.jc[i])) << IsaName(isa) << " jc entry " << i;
+      }
+      for (std::size_t i = 0; i < ref.jp.size(); ++i) {
+        ASSERT_EQ(std::isnan(out.jp[i]), std::isnan(ref.jp[i])) << IsaName(isa) << " jp entry " << i;
+      }
+      EXPECT_LT(RelativeDifference(out.jc, ref.jc), 1e-12) << IsaName(isa) << " huber " << huber;
+      EXPECT_LT(RelativeDifference(out.jp, ref.jp), 1e-12) << IsaName(isa) << " huber " << huber;
+      EXPECT_LT(RelativeDifference(out.r, ref.r), 1e-12) << IsaName(isa) << " huber " << huber;
+      EXPECT_LT(RelativeDifference(out.v, ref.v), 1e-12) << IsaName(isa) << " huber " << huber;
+      EXPECT_LT(RelativeDifference(out.gp, ref.gp), 1e-12) << IsaName(isa) << " huber " << huber;
+      EXPECT_NEAR(out.cost, ref.cost, 1e-12 * ref.cost) << IsaName(isa) << " huber " << huber;
+    }
+  }
+}
+
+// A range of points writes only its own observations' and points' entries (the groups of four of the AVX2
+// build stop at the point's last observation): the rest stays NaN. One point of each remainder mod 4.
+TEST(BaLinearizeKernel, RangeWritesOnlyItsOwnEntries) {
+  const Fixture f(true);
+  const int n_pts = static_cast<int>(f.problem.points.size());
+  for (int remainder = 0; remainder < 4; ++remainder) {
+    int point = -1;
+    for (int j = 1; j + 1 < n_pts && point < 0; ++j) {
+      const int n = f.s.point_begin[j + 1] - f.s.point_begin[j];
+      if (n > 0 && n % 4 == remainder && f.role[j] == kPointEliminate) point = j;
+    }
+    ASSERT_GE(point, 0) << "no free point with " << remainder << " observations mod 4";
+    const int ob = f.s.point_begin[point], oe = f.s.point_begin[point + 1];
+    for (Isa isa : SupportedIsas()) {
+      const double nan = std::nan("");
+      std::vector<double> jc(f.s.obs.size() * 12, nan), jp(f.s.obs.size() * 6, nan), r(f.s.obs.size() * 2, nan);
+      std::vector<double> v(9 * n_pts, nan), gp(3 * n_pts, nan);
+      PinholeLinearizeInput in;
+      in.point_begin = f.s.point_begin.data();
+      in.obs = f.s.obs.data();
+      in.obs_block = f.obs_block.data();
+      in.point_role = f.role.data();
+      in.cameras = f.cameras.data();
+      in.points = f.points.data();
+      in.huber_delta = f.huber;
+      in.jc = jc.data();
+      in.jp = jp.data();
+      in.r = r.data();
+      in.v = v.data();
+      in.gp = gp.data();
+      SelectSchurKernels(isa).linearize_pinhole(in, point, point + 1);
+      for (int k = 0; k < static_cast<int>(f.s.obs.size()); ++k) {
+        const bool inside = k >= ob && k < oe;
+        EXPECT_EQ(std::isnan(r[2 * k]), !inside) << IsaName(isa) << " observation " << k;
+        EXPECT_EQ(std::isnan(r[2 * k + 1]), !inside) << IsaName(isa) << " observation " << k;
+        bool jp_written = false, jc_written = false;
+        for (int i = 0; i < 6; ++i) jp_written = jp_written || !std::isnan(jp[6 * k + i]);
+        for (int i = 0; i < 12; ++i) jc_written = jc_written || !std::isnan(jc[12 * k + i]);
+        EXPECT_EQ(jp_written, inside) << IsaName(isa) << " observation " << k;
+        EXPECT_EQ(jc_written, inside && f.obs_block[k] >= 0) << IsaName(isa) << " observation " << k;
+      }
+      for (int j = 0; j < n_pts; ++j) {
+        EXPECT_EQ(std::isnan(v[9 * j]), j != point) << IsaName(isa) << " point " << j;
+        EXPECT_EQ(std::isnan(gp[3 * j]), j != point) << IsaName(isa) << " point " << j;
+      }
+    }
   }
 }
 
