@@ -11,10 +11,10 @@
 // How it runs: the first levels of the tree depend on the region's size alone, so one pass bins every candidate
 // into the cells of a fixed depth (count and best key per cell, cells numbered in the tree's own quadrant order)
 // and sums them up a pyramid to the initial nodes. Full rounds of splits then only count cells, and the one-at-a-time
-// round is a counting sort of the cells by population: no branch depends on where the candidates are, which on
-// real frames costs more than the arithmetic. Input that needs the tree below the binned depth (dense clusters)
-// runs the node-by-node tree instead, from the same bins; both give the same result (tests compare them with a
-// plain ORB-SLAM quadtree).
+// round is a counting sort of the cells by population: the per-cell loops have no branch that depends on where
+// the candidates are (mispredicted node-by-node branches cost more than the arithmetic on real frames). Input that
+// needs the tree below the binned depth (dense clusters) runs the node-by-node tree instead, from the same bins; both
+// give the same result (tests compare them with a plain ORB-SLAM quadtree).
 #pragma once
 
 #include <cstdint>
