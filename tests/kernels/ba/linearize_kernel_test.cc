@@ -67,7 +67,9 @@ struct Fixture {
     }
   }
 
-  Output Run(LinearizePinholeFn fn) const {
+  // Linearises every point, in two ranges as the chunked elimination calls the kernel, or only the points
+  // [begin, end) when a range is given.
+  Output Run(LinearizePinholeFn fn, int begin = -1, int end = -1) const {
     const std::size_t n_obs = s.obs.size(), n_pts = problem.points.size();
     Output out;
     // NaN-filled: entries the kernel must not write stay NaN in both builds and compare equal below.
@@ -90,7 +92,11 @@ struct Fixture {
     in.r = out.r.data();
     in.v = out.v.data();
     in.gp = out.gp.data();
-    out.cost = fn(in, 0, static_cast<int>(n_pts) / 2);  // two ranges, as the chunked elimination calls it
+    if (begin >= 0) {
+      out.cost = fn(in, begin, end);
+      return out;
+    }
+    out.cost = fn(in, 0, static_cast<int>(n_pts) / 2);
     out.cost += fn(in, static_cast<int>(n_pts) / 2, static_cast<int>(n_pts));
     return out;
   }
@@ -231,23 +237,8 @@ TEST(BaLinearizeKernel, RangeWritesOnlyItsOwnEntries) {
     ASSERT_GE(point, 0) << "no free point with " << remainder << " observations mod 4";
     const int ob = f.s.point_begin[point], oe = f.s.point_begin[point + 1];
     for (Isa isa : SupportedIsas()) {
-      const double nan = std::nan("");
-      std::vector<double> jc(f.s.obs.size() * 12, nan), jp(f.s.obs.size() * 6, nan), r(f.s.obs.size() * 2, nan);
-      std::vector<double> v(9 * n_pts, nan), gp(3 * n_pts, nan);
-      PinholeLinearizeInput in;
-      in.point_begin = f.s.point_begin.data();
-      in.obs = f.s.obs.data();
-      in.obs_block = f.obs_block.data();
-      in.point_role = f.role.data();
-      in.cameras = f.cameras.data();
-      in.points = f.points.data();
-      in.huber_delta = f.huber;
-      in.jc = jc.data();
-      in.jp = jp.data();
-      in.r = r.data();
-      in.v = v.data();
-      in.gp = gp.data();
-      SelectSchurKernels(isa).linearize_pinhole(in, point, point + 1);
+      const Output out = f.Run(SelectSchurKernels(isa).linearize_pinhole, point, point + 1);
+      const std::vector<double>&jc = out.jc, &jp = out.jp, &r = out.r, &v = out.v, &gp = out.gp;
       for (int k = 0; k < static_cast<int>(f.s.obs.size()); ++k) {
         const bool inside = k >= ob && k < oe;
         EXPECT_EQ(std::isnan(r[2 * k]), !inside) << IsaName(isa) << " observation " << k;
