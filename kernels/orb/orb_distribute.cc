@@ -222,7 +222,6 @@ void QuadtreeDistributor::ScatterKeys(const FastCandidate* candidates, int count
     keys[cell_fill_[cell - static_cast<std::uint32_t>(binned)]++] = {static_cast<std::uint16_t>(x),
                                                                      static_cast<std::uint16_t>(y), Rank(c.score, i)};
   }
-  scattered_ = true;
 }
 
 void QuadtreeDistributor::Split(int id, std::vector<int>* out) {
@@ -292,7 +291,6 @@ void QuadtreeDistributor::RunGeneral(const FastCandidate* candidates, int count,
   nodes_.clear();
   dead_.clear();
   alive_.clear();
-  scattered_ = false;
   buffer_[0].resize(static_cast<std::size_t>(count));
   buffer_[1].resize(static_cast<std::size_t>(count));
   const int per_column = 1 << (2 * g.depth);
@@ -306,9 +304,13 @@ void QuadtreeDistributor::RunGeneral(const FastCandidate* candidates, int count,
     alive_.push_back(static_cast<int>(nodes_.size()) - 1);
   }
   // Splitting a node at the binned depth needs its keys: move them all into cell order, once.
+  bool scattered = false;
   auto split = [&](int id, std::vector<int>* out) {
     const Node& n = nodes_[static_cast<std::size_t>(id)];
-    if (!scattered_ && n.cell0 >= 0 && n.cell1 - n.cell0 == 1) ScatterKeys(candidates, count, min_x, min_y);
+    if (!scattered && n.cell0 >= 0 && n.cell1 - n.cell0 == 1) {
+      ScatterKeys(candidates, count, min_x, min_y);
+      scattered = true;
+    }
     Split(id, out);
   };
 

@@ -70,6 +70,7 @@ class QuadtreeDistributor {
   bool RunBinned(int target);
   // The node-by-node tree (same result), for what RunBinned declines.
   void RunGeneral(const FastCandidate* candidates, int count, int min_x, int min_y, int target);
+  // Moves every candidate into buffer_[0] in binned-cell order (once per RunGeneral, when a binned cell must split).
   void ScatterKeys(const FastCandidate* candidates, int count, int min_x, int min_y);
   void Split(int id, std::vector<int>* out);
   // From winners_: the `keep` best (all if keep < 0), as increasing candidate indices.
@@ -85,7 +86,6 @@ class QuadtreeDistributor {
   std::vector<std::uint8_t> flag_;      // per candidate: 1 kept, 2 tied at the keep cut
   // General tree only.
   std::vector<std::int32_t> cell_start_, cell_fill_;  // binned-cell prefix sums, scatter cursors
-  bool scattered_ = false;
   std::vector<Node> nodes_;
   std::vector<Key> buffer_[2];  // a split below the binned depth moves keys from one to the other
   std::vector<int> alive_, next_;

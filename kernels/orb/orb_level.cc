@@ -49,7 +49,7 @@ void FastStage(const OrbKernels& k, const OrbExtractorOptions& o, LevelScratch* 
   const int w = L->info.width, h = L->info.height, e = o.edge_threshold;
   const int x_begin = e, x_end = w - e;
   std::uint8_t* score = scratch->score.data();
-  const std::ptrdiff_t ss = L->score_stride;
+  const std::ptrdiff_t ss = L->scratch_stride;
   // The scratch holds an earlier level's scores: zero the one-pixel ring around the detection area, which is all
   // the 3x3 suppression reads outside it, so the suppression needs no border test.
   std::fill_n(score + (e - 1) * ss + e - 1, x_end - x_begin + 2, std::uint8_t{0});
@@ -140,7 +140,7 @@ void BlurStage(const OrbKernels& k, const OrbExtractorOptions& o, LevelScratch* 
   const std::uint8_t* rows[7];
   for (int y = y0; y < y1; ++y) {
     for (int j = 0; j < 7; ++j) rows[j] = L->image + Reflect101(y + j - 3, h) * L->stride + x0;
-    k.gauss7_row(rows, x1 - x0, scratch->blur_tmp.data(), scratch->blurred.data() + y * L->blurred_stride + x0);
+    k.gauss7_row(rows, x1 - x0, scratch->blur_tmp.data(), scratch->blurred.data() + y * L->scratch_stride + x0);
   }
 }
 
@@ -158,8 +158,7 @@ void AllocateLevel(const OrbExtractorOptions& o, const OrbLevel* previous, OrbLe
   L->keypoints.clear();
   L->descriptors.clear();
   if (!L->info.used) return;
-  L->score_stride = AlignedStride(w);
-  L->blurred_stride = AlignedStride(w);
+  L->scratch_stride = AlignedStride(w);
   CellBoundaries(w, o.edge_threshold, o.cell_size, &L->cell_x);
   CellBoundaries(h, o.edge_threshold, o.cell_size, &L->cell_y);
   L->column_max.assign(static_cast<std::size_t>(w), 0);
@@ -237,7 +236,7 @@ void ProcessLevel(const OrbKernels& k, const OrbExtractorOptions& o, LevelScratc
 
   t0 = Clock::now();
   L->descriptors.resize(32 * L->jobs.size());
-  k.brief(scratch->blurred.data(), L->blurred_stride, L->jobs.data(), static_cast<int>(L->jobs.size()),
+  k.brief(scratch->blurred.data(), L->scratch_stride, L->jobs.data(), static_cast<int>(L->jobs.size()),
           L->descriptors.data());
   t.describe_ms = MsSince(t0);
 }

@@ -25,8 +25,8 @@ struct OrbLevel {
   ResizePlan plan;                   // from the previous level (levels >= 1)
   std::vector<std::int16_t> h_rows;  // two horizontally resampled rows of the previous level
 
-  // Row strides of this level's FAST scores and smoothed image in the thread's LevelScratch.
-  std::ptrdiff_t score_stride = 0, blurred_stride = 0;
+  // Row stride of this level's FAST scores and smoothed image in the thread's LevelScratch.
+  std::ptrdiff_t scratch_stride = 0;
   std::vector<int> cell_x, cell_y;  // cell boundaries (detection area), cells = size() - 1
   std::vector<std::uint8_t> column_max, thresholds;
   std::vector<std::uint16_t> xs;
