@@ -29,14 +29,16 @@ Status LocalMapperOptions::Validate() const {
 }
 
 LocalMapper::LocalMapper(const LocalMapperOptions& options, const Camera& camera,
-                         const frontend::ScalePyramid& pyramid, kernels::Isa isa, PublishFn publish)
+                         const frontend::ScalePyramid& pyramid, kernels::Isa isa, PublishFn publish,
+                         pipeline::InterruptFlag* ba_interrupt)
     : options_(options),
       camera_(camera),
       K_(camera.K()),
       K_inv_(camera.K().inverse()),
       pyramid_(pyramid),
       matcher_(kernels::orb::SelectHammingKernels(isa)),
-      publish_(std::move(publish)) {}
+      publish_(std::move(publish)),
+      ba_interrupt_(ba_interrupt) {}
 
 LocalMapper::~LocalMapper() = default;
 
@@ -177,7 +179,7 @@ void LocalMapper::InsertKeyFrame(map::NewKeyFrameMessage& message, bool more_pen
   CreateNewPoints(kf);
   if (!more_pending) {
     FuseWithNeighbours(kf);
-    ba_interrupt_.store(false, std::memory_order_relaxed);
+    if (ba_interrupt_ != nullptr) ba_interrupt_->Clear();
     LocalBundleAdjustment(kf);
     if (options_.cull_keyframes) CullKeyFrames(kf);
   }
@@ -453,7 +455,7 @@ void LocalMapper::LocalBundleAdjustment(map::KeyFrame* kf) {
     return;
   }
   kernels::ba::ClassifyOutliers(options_.local_ba.chi2_threshold, &problem_);
-  if (ba_interrupt_.load(std::memory_order_relaxed)) {
+  if (ba_interrupt_ != nullptr && ba_interrupt_->raised()) {
     ++stats_.local_ba_interrupted;
   } else {
     kernels::ba::SolverOptions second = options_.local_ba.solver;

@@ -29,6 +29,7 @@
 #include "runtime/map/map_types.h"
 #include "runtime/map/messages.h"
 #include "runtime/matching/matcher.h"
+#include "runtime/pipeline/interrupt_flag.h"
 
 namespace attslam::mapping {
 
@@ -73,16 +74,15 @@ using PublishFn = std::function<void(std::shared_ptr<const map::LocalMapSnapshot
 
 class LocalMapper {
  public:
+  // ba_interrupt: the pipeline's flag through which tracking asks a running local BA to stop between its two
+  // stages; null when nothing can interrupt (the synchronous mode).
   LocalMapper(const LocalMapperOptions& options, const Camera& camera, const frontend::ScalePyramid& pyramid,
-              kernels::Isa isa, PublishFn publish);
+              kernels::Isa isa, PublishFn publish, pipeline::InterruptFlag* ba_interrupt);
   ~LocalMapper();
 
   // Handles one message; `more_pending` says another keyframe is already queued (fusion, BA and culling then
   // wait for it, as in ORB-SLAM).
   void Process(map::MappingMessage message, bool more_pending);
-
-  // Tracking asks for a running BA to stop between its two stages (any thread).
-  void RequestBaInterrupt() { ba_interrupt_.store(true, std::memory_order_relaxed); }
 
   const MappingStats& stats() const { return stats_; }
   // Every keyframe of every map, culled ones flagged (call after the stage has stopped).
@@ -112,7 +112,7 @@ class LocalMapper {
   matching::Matcher matcher_;
   kernels::ba::BundleAdjuster bundle_adjuster_;
   PublishFn publish_;
-  std::atomic<bool> ba_interrupt_{false};
+  pipeline::InterruptFlag* ba_interrupt_;  // the pipeline's; may be null
 
   std::unique_ptr<map::Map> map_;
   std::vector<std::unique_ptr<map::Map>> finished_maps_;  // maps given up by a reset, kept for the output

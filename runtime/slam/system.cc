@@ -28,7 +28,7 @@ class System::SyncLink final : public tracking::MappingLink {
   SyncLink(const mapping::LocalMapperOptions& options, const Camera& camera, const frontend::ScalePyramid& pyramid,
            kernels::Isa isa)
       : mapper_(options, camera, pyramid, isa,
-                [this](std::shared_ptr<const map::LocalMapSnapshot> s) { latest_ = std::move(s); }) {}
+                [this](std::shared_ptr<const map::LocalMapSnapshot> s) { latest_ = std::move(s); }, nullptr) {}
 
   void Send(map::MappingMessage message) override { mapper_.Process(std::move(message), false); }
   bool TakeSnapshot(std::shared_ptr<const map::LocalMapSnapshot>* current) override {
@@ -54,7 +54,8 @@ class System::ThreadedLink final : public tracking::MappingLink {
                const frontend::ScalePyramid& pyramid, kernels::Isa isa, int queue_capacity)
       : queue_(static_cast<std::size_t>(queue_capacity)),
         mapper_(options, camera, pyramid, isa,
-                [this](std::shared_ptr<const map::LocalMapSnapshot> s) { mailbox_.Publish(std::move(s)); }) {}
+                [this](std::shared_ptr<const map::LocalMapSnapshot> s) { mailbox_.Publish(std::move(s)); },
+                &ba_interrupt_) {}
 
   Status Start(std::optional<int> core) {
     Result<pipeline::StageThread> thread =
@@ -79,7 +80,7 @@ class System::ThreadedLink final : public tracking::MappingLink {
     return mailbox_.TakeLatest(current);
   }
   bool AcceptsKeyFrames() const override { return idle_.load(std::memory_order_acquire); }
-  void InterruptBundleAdjustment() override { mapper_.RequestBaInterrupt(); }
+  void InterruptBundleAdjustment() override { ba_interrupt_.Raise(); }
   void WaitUntilProcessed() override {
     // The one wait on the tracking path: after initialisation, for the map mapping builds from it. Mapping
     // publishes before it counts a message as processed, so the snapshot is in the mailbox when this returns.
@@ -107,6 +108,7 @@ class System::ThreadedLink final : public tracking::MappingLink {
 
   pipeline::SpscQueue<map::MappingMessage> queue_;
   pipeline::SnapshotMailbox<map::LocalMapSnapshot> mailbox_;
+  pipeline::InterruptFlag ba_interrupt_;  // before mapper_, which holds a pointer to it
   mapping::LocalMapper mapper_;
   std::atomic<bool> idle_{true};
   std::uint64_t sent_ = 0;  // tracking thread only

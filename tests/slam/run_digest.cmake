@@ -1,0 +1,55 @@
+# Result digest of one `attslam run --threads 1` (synchronous, so deterministic): the SHA-256 of trajectory.txt,
+# keyframes.txt and stats.json with its timings removed. A refactor must leave all three unchanged; a change of
+# behaviour updates the stored digests in tests/slam/CMakeLists.txt in a commit of its own that says why.
+#
+#   cmake -DATTSLAM=bin/attslam -DOUT=dir [-DSEQUENCE=dir] [-DMAX_FRAMES=N] [-DEXPECTED="t;k;s"] -P run_digest.cmake
+#
+# Without EXPECTED it prints the three digests (how the stored values were made). stats.json is canonicalised
+# by CMake's JSON re-serialisation after removing what depends on the clock or on where the sequence lies:
+# tracking_time_ms, stage_time_ms, mapping.total_ms, mapping.ba_ms and sequence (an absolute path).
+cmake_minimum_required(VERSION 3.25)
+foreach(var ATTSLAM OUT)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "run_digest.cmake: -D${var}=... is required")
+  endif()
+endforeach()
+
+set(command "${ATTSLAM}" run)
+if(DEFINED SEQUENCE)
+  if(NOT EXISTS "${SEQUENCE}")
+    message(FATAL_ERROR "run_digest.cmake: sequence folder ${SEQUENCE} does not exist")
+  endif()
+  list(APPEND command "${SEQUENCE}")
+endif()
+list(APPEND command --threads 1 --out "${OUT}")
+if(DEFINED MAX_FRAMES)
+  list(APPEND command --max-frames ${MAX_FRAMES})
+endif()
+file(REMOVE_RECURSE "${OUT}/trajectory.txt" "${OUT}/keyframes.txt" "${OUT}/stats.json")
+execute_process(COMMAND ${command} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "run_digest.cmake: `${command}` exited with ${rc}\n${out}\n${err}")
+endif()
+
+file(SHA256 "${OUT}/trajectory.txt" trajectory)
+file(SHA256 "${OUT}/keyframes.txt" keyframes)
+file(READ "${OUT}/stats.json" stats)
+foreach(key tracking_time_ms stage_time_ms sequence)
+  string(JSON stats REMOVE "${stats}" ${key})
+endforeach()
+string(JSON stats REMOVE "${stats}" mapping total_ms)
+string(JSON stats REMOVE "${stats}" mapping ba_ms)
+string(SHA256 stats_digest "${stats}")
+set(actual "${trajectory};${keyframes};${stats_digest}")
+message(STATUS "trajectory.txt ${trajectory}")
+message(STATUS "keyframes.txt  ${keyframes}")
+message(STATUS "stats.json     ${stats_digest} (timings removed)")
+
+if(DEFINED EXPECTED)
+  if(NOT actual STREQUAL EXPECTED)
+    message(FATAL_ERROR "run_digest.cmake: the result of `${command}` changed.\n"
+                        "  expected ${EXPECTED}\n  actual   ${actual}\n"
+                        "A refactor must not change it; an intended change updates the stored digest with its reason.")
+  endif()
+  message(STATUS "digests equal the stored ones")
+endif()
