@@ -1,12 +1,13 @@
 # Install rules and the exported package, so another CMake project can
 #   find_package(attslam REQUIRED)
-#   target_link_libraries(app PRIVATE attslam::runtime)   # or attslam::kernels alone
+#   target_link_libraries(app PRIVATE attslam::runtime)   # every layer; or one layer (attslam::tracking, ...) or
+#                                                         # attslam::kernels alone
 include(CMakePackageConfigHelpers)
 
 set(ATTSLAM_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/attslam)
 set(attslam_export_targets attslam_kernels)
 if(NOT ATTSLAM_KERNELS_ONLY)
-  list(APPEND attslam_export_targets attslam_runtime)
+  list(APPEND attslam_export_targets ${ATTSLAM_RUNTIME_LAYERS} attslam_runtime)
 endif()
 install(TARGETS ${attslam_export_targets} attslam_warnings EXPORT attslamTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

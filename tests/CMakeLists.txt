@@ -14,6 +14,8 @@ endif()
 
 add_subdirectory(kernels)
 if(NOT ATTSLAM_KERNELS_ONLY)
+  add_subdirectory(layers)
+  add_subdirectory(install)
   add_subdirectory(core)
   add_subdirectory(pipeline)
   add_subdirectory(geometry)

@@ -1,9 +1,12 @@
-target_sources(attslam_runtime PRIVATE
-  alignment.cc
-  association.cc
-  evaluate.cc
-  metrics.cc
-  saliency_eval.cc
-  saliency_metrics.cc
-  stats.cc
-)
+# runtime/eval: trajectory metrics (ATE/RPE with Umeyama alignment), run statistics, and the scoring of saliency
+# sources on fixation data (which is why eval sits above saliency, and saliency knows nothing of eval).
+attslam_add_layer(eval
+  SOURCES
+    alignment.cc
+    association.cc
+    evaluate.cc
+    metrics.cc
+    saliency_eval.cc
+    saliency_metrics.cc
+    stats.cc
+  LAYERS core saliency)

@@ -48,9 +48,4 @@ struct SaliencyScores {
 // All five; the first error of any metric (with the metric's name as context) otherwise.
 Result<SaliencyScores> ScoreSaliency(const cv::Mat& saliency, const cv::Mat& density, const cv::Mat& fixations);
 
-// Centre-bias baseline: exp(-r^2 / (2 sigma^2)), r the distance to the image centre ((w - 1) / 2, (h - 1) / 2),
-// one isotropic sigma = sigma_fraction * min(width, height) px. CV_32F, peak 1 at the centre.
-// Needs a positive size and sigma_fraction (checked).
-cv::Mat CenterBiasMap(cv::Size size, double sigma_fraction = 0.25);
-
 }  // namespace attslam::eval

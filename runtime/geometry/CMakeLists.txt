@@ -1,5 +1,5 @@
 # runtime/geometry: two-view initialisation (H / F model selection, as ORB-SLAM2's Initializer) and multi-view helpers.
-target_sources(attslam_runtime PRIVATE
-  triangulation.cc
-  two_view.cc
-)
+attslam_add_layer(geometry
+  SOURCES triangulation.cc two_view.cc
+  LAYERS core
+  PRIVATE_LIBS TBB::tbb)

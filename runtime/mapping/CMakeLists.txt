@@ -1,2 +1,4 @@
 # runtime/mapping: local mapping, the map's only writer.
-target_sources(attslam_runtime PRIVATE local_mapper.cc)
+attslam_add_layer(mapping
+  SOURCES local_mapper.cc
+  LAYERS core frontend geometry map matching pipeline)

@@ -1,4 +1,4 @@
 # runtime/matching: ORB descriptor matching with geometric gates (ORB-SLAM's ORBmatcher).
-target_sources(attslam_runtime PRIVATE
-  matcher.cc
-)
+attslam_add_layer(matching
+  SOURCES matcher.cc
+  LAYERS frontend)

@@ -1,7 +1,5 @@
-# runtime/pipeline: the lock-free plumbing between the tracking and mapping stages (SPSC message queues, the
-# local-map snapshot mailbox, named and pinned stage threads). The queue and mailbox are header-only templates.
-find_package(Threads REQUIRED)
-target_link_libraries(attslam_runtime PUBLIC Threads::Threads)
-target_sources(attslam_runtime PRIVATE
-  stage_thread.cc
-)
+# runtime/pipeline: the lock-free plumbing between stages (SPSC message queues, the local-map snapshot mailbox, the
+# interrupt flag, named and pinned stage threads). Generic: it knows no message or map type and uses no other layer.
+attslam_add_layer(pipeline
+  SOURCES stage_thread.cc
+  PUBLIC_LIBS Threads::Threads)

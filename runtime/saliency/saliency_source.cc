@@ -7,7 +7,7 @@
 #include <opencv2/saliency.hpp>
 
 #include "kernels/cnn/model_file.h"
-#include "runtime/eval/saliency_metrics.h"
+#include "runtime/saliency/center_bias.h"
 
 namespace attslam::saliency {
 namespace {
@@ -131,7 +131,7 @@ float SalNavNetSaliency::last_lambda() const {
 
 Status CenterBiasSaliency::Predict(const cv::Mat& frame, cv::Mat& map) {
   ATTSLAM_RETURN_IF_ERROR(CheckFrame(frame, name()));
-  if (cached_.size() != frame.size()) MinMaxToU8(eval::CenterBiasMap(frame.size(), sigma_fraction_), cached_);
+  if (cached_.size() != frame.size()) MinMaxToU8(CenterBiasMap(frame.size(), sigma_fraction_), cached_);
   cached_.copyTo(map);
   return Status::Ok();
 }

@@ -3,7 +3,7 @@
 //
 //   SalNavNetSaliency         the SalNavNet model of a model file (f32 reference or int8, kernels/cnn), run as a clip:
 //                             consecutive calls share the frame-correlation lambda and the adaptive EMA state
-//   CenterBiasSaliency        a centred Gaussian (eval/saliency_metrics.h CenterBiasMap), the classic baseline
+//   CenterBiasSaliency        a centred Gaussian (center_bias.h), the classic baseline
 //   SpectralResidualSaliency  OpenCV contrib's spectral residual (Hou and Zhang, CVPR 2007), a classical baseline
 //
 // Every source takes an 8-bit frame of any size, gray (CV_8UC1) or BGR (CV_8UC3), and writes a CV_8UC1 map of the

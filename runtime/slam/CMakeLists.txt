@@ -1,2 +1,5 @@
-# runtime/slam: the system that joins the stages (synchronous or on two threads).
-target_sources(attslam_runtime PRIVATE system.cc run.cc)
+# runtime/slam: the system that joins the stages (synchronous or on two threads) and `run` over a sequence.
+attslam_add_layer(slam
+  SOURCES system.cc run.cc
+  LAYERS core eval io mapping pipeline tracking
+  PRIVATE_LIBS nlohmann_json::nlohmann_json)

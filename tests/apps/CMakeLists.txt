@@ -1,5 +1,5 @@
 # The command line: the parser in-process, and the built `attslam` binary end to end (exit codes, messages).
-attslam_add_test(test_apps_cli SOURCES cli_test.cc LIBS attslam_cli)
+attslam_add_test(test_apps_cli SOURCES cli_test.cc LIBS attslam_apps)
 target_compile_definitions(test_apps_cli PRIVATE ATTSLAM_BINARY="$<TARGET_FILE:attslam>")
 add_dependencies(test_apps_cli attslam)
-attslam_add_test(test_apps_model_cli SOURCES model_cli_test.cc LIBS attslam_cli LABEL unit)
+attslam_add_test(test_apps_model_cli SOURCES model_cli_test.cc LIBS attslam_apps LABEL unit)

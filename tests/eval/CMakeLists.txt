@@ -8,14 +8,14 @@ attslam_add_test(test_eval_log_error SOURCES test_log_error.cc LIBS attslam::run
 attslam_add_test(test_eval_evaluate SOURCES test_evaluate.cc LIBS attslam::runtime LABELS "unit")
 attslam_add_test(test_eval_reference_data SOURCES test_reference_data.cc LIBS attslam::runtime LABELS "unit;data")
 
-# `attslam eval` in-process (attslam_cli) and, for exit codes, the built binary.
-if(TARGET attslam_cli)
+# `attslam eval` in-process (attslam_apps) and, for exit codes, the built binary.
+if(TARGET attslam_apps)
   attslam_add_test(test_eval_cli SOURCES test_eval_cli.cc
-    LIBS attslam_cli attslam::runtime nlohmann_json::nlohmann_json LABELS "unit")
+    LIBS attslam_apps attslam::runtime nlohmann_json::nlohmann_json LABELS "unit")
   target_compile_definitions(test_eval_cli PRIVATE ATTSLAM_BINARY="$<TARGET_FILE:attslam>")
   add_dependencies(test_eval_cli attslam)
   attslam_add_test(test_eval_cli_data SOURCES test_eval_cli_data.cc
-    LIBS attslam_cli attslam::runtime nlohmann_json::nlohmann_json LABELS "unit;data")
+    LIBS attslam_apps attslam::runtime nlohmann_json::nlohmann_json LABELS "unit;data")
 endif()
 attslam_add_test(test_eval_saliency_metrics SOURCES test_saliency_metrics.cc LIBS attslam::runtime LABEL unit)
 attslam_add_test(test_eval_saliency_metrics_data SOURCES test_saliency_metrics_data.cc LIBS attslam::runtime LABEL data)

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "runtime/eval/saliency_metrics.h"
+#include "runtime/saliency/center_bias.h"
 
 namespace attslam::eval {
 namespace {
@@ -161,7 +162,7 @@ TEST(SaliencyMetrics, AucJuddTiesAreDeterministicAndSplitEvenly) {
 
 TEST(SaliencyMetrics, Invariances) {
   const cv::Mat s = Blobs({32, 24});
-  const cv::Mat g = CenterBiasMap(s.size());
+  const cv::Mat g = saliency::CenterBiasMap(s.size());
   cv::Mat f = cv::Mat::zeros(s.size(), CV_8U);
   for (int i = 0; i < 20; ++i) f.at<uchar>((7 * i) % 24, (11 * i + 3) % 32) = 1;
   const cv::Mat affine = 3.5 * s + 2.0;
@@ -181,14 +182,14 @@ TEST(SaliencyMetrics, EightBitAndFloatMapsAgree) {
   for (int i = 0; i < 100; ++i) s8.at<uchar>(i / 10, i % 10) = static_cast<uchar>((i * 37) % 256);
   cv::Mat s32;
   s8.convertTo(s32, CV_32F, 1.0 / 255);
-  const cv::Mat g = CenterBiasMap(s8.size());
+  const cv::Mat g = saliency::CenterBiasMap(s8.size());
   EXPECT_NEAR(*CorrelationCoefficient(s8, g), *CorrelationCoefficient(s32, g), 1e-6);  // s32 is float-rounded
   EXPECT_NEAR(*Similarity(s8, g), *Similarity(s32, g), 1e-6);
 }
 
 TEST(SaliencyMetrics, ScoreSaliencyComputesAllFive) {
   const cv::Mat s = Blobs({32, 24});
-  const cv::Mat g = CenterBiasMap(s.size(), 0.2);
+  const cv::Mat g = saliency::CenterBiasMap(s.size(), 0.2);
   cv::Mat f = cv::Mat::zeros(s.size(), CV_8U);
   f.at<uchar>(8, 10) = 1;
   f.at<uchar>(12, 16) = 1;
@@ -205,7 +206,7 @@ TEST(SaliencyMetrics, ScoreSaliencyComputesAllFive) {
 }
 
 TEST(SaliencyMetrics, CenterBiasMapShape) {
-  const cv::Mat c = CenterBiasMap({101, 51}, 0.2);
+  const cv::Mat c = saliency::CenterBiasMap({101, 51}, 0.2);
   ASSERT_EQ(c.type(), CV_32F);
   ASSERT_EQ(c.size(), cv::Size(101, 51));
   EXPECT_FLOAT_EQ(c.at<float>(25, 50), 1.0f);

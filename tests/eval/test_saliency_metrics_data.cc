@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "runtime/eval/saliency_metrics.h"
+#include "runtime/saliency/center_bias.h"
 #include "tests/support/test_data.h"
 
 namespace attslam::eval {
@@ -25,7 +26,7 @@ TEST(SaliencyMetricsData, CenterBiasOnScene500IsInTheBenchmarkRange) {
     const cv::Mat fixations = cv::imread((root / "fixations" / (id + ".png")).string(), cv::IMREAD_GRAYSCALE);
     ASSERT_FALSE(density.empty()) << id;
     ASSERT_FALSE(fixations.empty()) << id;
-    auto r = ScoreSaliency(CenterBiasMap(density.size()), density, fixations);
+    auto r = ScoreSaliency(saliency::CenterBiasMap(density.size()), density, fixations);
     ASSERT_TRUE(r.ok()) << id << ": " << r.status().ToString();
     std::printf("scene500/%s %dx%d  CC %.3f  NSS %.3f  KL %.3f  SIM %.3f  AUC-Judd %.3f\n", id.c_str(), density.cols,
                 density.rows, r->cc, r->nss, r->kl, r->sim, r->auc_judd);
@@ -63,7 +64,7 @@ TEST(SaliencyMetricsData, CenterBiasOnMit1003DensityMaps) {
   for (const std::string& name : names) {
     const cv::Mat density = cv::imread((root / (name + ".jpg")).string(), cv::IMREAD_GRAYSCALE);
     ASSERT_FALSE(density.empty()) << name;
-    const cv::Mat center = CenterBiasMap(density.size());
+    const cv::Mat center = saliency::CenterBiasMap(density.size());
     auto c = CorrelationCoefficient(center, density);
     auto k = KlDivergence(center, density);
     auto s = Similarity(center, density);
