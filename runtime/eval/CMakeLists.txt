@@ -4,6 +4,7 @@ attslam_add_layer(eval
   SOURCES
     alignment.cc
     association.cc
+    entropy.cc
     evaluate.cc
     metrics.cc
     saliency_eval.cc

@@ -1,4 +1,5 @@
 # tests for runtime/eval
+attslam_add_test(test_eval_entropy SOURCES test_entropy.cc LIBS attslam::eval LABELS "unit")
 attslam_add_test(test_eval_stats SOURCES test_stats.cc LIBS attslam::runtime LABELS "unit")
 attslam_add_test(test_eval_association SOURCES test_association.cc LIBS attslam::runtime LABELS "unit")
 attslam_add_test(test_eval_alignment SOURCES test_alignment.cc LIBS attslam::runtime LABELS "unit")

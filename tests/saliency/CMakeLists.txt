@@ -5,3 +5,4 @@ attslam_add_test(test_saliency_data SOURCES saliency_data_test.cc LIBS attslam::
 target_compile_definitions(test_saliency_data PRIVATE ATTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 attslam_add_test(test_saliency_allocation SOURCES saliency_allocation_test.cc LIBS attslam::runtime LABEL unit)
 target_compile_definitions(test_saliency_allocation PRIVATE ATTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+attslam_add_test(test_saliency_keypoint_weights SOURCES keypoint_weights_test.cc LIBS attslam::saliency LABEL unit)
