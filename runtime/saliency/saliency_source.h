@@ -11,6 +11,7 @@
 // at a fixed frame size SalNavNet allocates nothing per frame.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,12 @@ class SaliencySource {
   virtual ~SaliencySource() = default;
   // frame: CV_8UC1 or CV_8UC3 (BGR), non-empty; map: CV_8UC1 of frame's size. InvalidArgument otherwise.
   virtual Status Predict(const cv::Mat& frame, cv::Mat& map) = 0;
+  // The map of the frame taken at stamp_ns. A source computed from the pixels ignores the stamp; one that reads
+  // precomputed maps (map_directory.h) needs it.
+  virtual Status PredictAt(const cv::Mat& frame, std::int64_t stamp_ns, cv::Mat& map) {
+    (void)stamp_ns;
+    return Predict(frame, map);
+  }
   // Starts a new clip (SalNavNet forgets the previous frame and the EMA state).
   virtual void Reset() {}
   virtual std::string name() const = 0;

@@ -6,3 +6,5 @@ target_compile_definitions(test_saliency_data PRIVATE ATTSLAM_SOURCE_DIR="${PROJ
 attslam_add_test(test_saliency_allocation SOURCES saliency_allocation_test.cc LIBS attslam::runtime LABEL unit)
 target_compile_definitions(test_saliency_allocation PRIVATE ATTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 attslam_add_test(test_saliency_keypoint_weights SOURCES keypoint_weights_test.cc LIBS attslam::saliency LABEL unit)
+attslam_add_test(test_saliency_map_directory SOURCES map_directory_test.cc LIBS attslam::saliency LABEL unit)
+target_compile_definitions(test_saliency_map_directory PRIVATE ATTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
