@@ -2,7 +2,9 @@
 //   local_ba/attslam            ORB-SLAM's local BA on a local-window-size problem: 10 free + 5 fixed keyframes,
 //                               2,000 points, ~12,000 observations (saliency weights, octaves, 5 % corrupted),
 //                               5 iterations with Huber, outlier rejection, 10 without; one BundleAdjuster reused
-//                               across calls, as a mapping thread holds it.
+//                               across calls, as a mapping thread holds it. It times exactly what local mapping
+//                               runs: BundleAdjuster::RunLocalBundleAdjustment with LocalBaOptions defaults and an
+//                               interrupt flag that is never raised (runtime/mapping/local_ba.cc).
 //   local_ba/ceres_dense_schur  the same schedule with Ceres DENSE_SCHUR (automatic differentiation, angle-axis
 //                               cameras; only ceres::Solve is timed, not building its problem)
 //   pose_only/attslam           tracking's pose-only optimisation (4 rounds x 10 iterations), 300 observations
@@ -11,6 +13,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <random>
 #include <vector>
@@ -44,11 +47,8 @@ const SyntheticProblem& LocalWindow() {
   return problem;
 }
 
-LocalBaOptions LocalOptions() {
-  LocalBaOptions o;
-  o.solver.num_threads = 1;
-  return o;
-}
+// Mapping's options: LocalMapperOptions::local_ba is a default LocalBaOptions (one solver thread).
+LocalBaOptions LocalOptions() { return LocalBaOptions{}; }
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -62,14 +62,15 @@ double Median(std::vector<double> v) {
 void BM_LocalBaAttslam(benchmark::State& state) {
   BundleAdjuster ba;
   const LocalBaOptions options = LocalOptions();
+  const std::atomic<bool> interrupt{false};  // mapping hands the pipeline's flag; tracking never raises it here
   LocalBaSummary last;
   for (auto _ : state) {
     Problem p = LocalWindow().initial;
     const auto t0 = Clock::now();
-    Result<LocalBaSummary> s = ba.RunLocalBundleAdjustment(options, &p);
+    Result<LocalBaSummary> s = ba.RunLocalBundleAdjustment(options, &p, &interrupt);
     state.SetIterationTime(Seconds(t0, Clock::now()));
-    if (!s.ok()) {
-      state.SkipWithError(s.status().ToString().c_str());
+    if (!s.ok() || s->second_stage != SecondStage::kRan) {
+      state.SkipWithError(s.ok() ? s->second_status.ToString().c_str() : s.status().ToString().c_str());
       return;
     }
     last = *s;
@@ -83,7 +84,7 @@ void BM_LocalBaAttslam(benchmark::State& state) {
   for (int r = 0; r < 11; ++r) {
     Problem a = LocalWindow().initial, b = LocalWindow().initial;
     const auto t0 = Clock::now();
-    benchmark::DoNotOptimize(ba.RunLocalBundleAdjustment(options, &a));
+    benchmark::DoNotOptimize(ba.RunLocalBundleAdjustment(options, &a, &interrupt));
     ours.push_back(Seconds(t0, Clock::now()));
     theirs.push_back(attslam::bench::CeresLocalBundleAdjustment(options, ceres::DENSE_SCHUR, &b));
   }

@@ -107,8 +107,9 @@ BundleAdjuster& BundleAdjuster::operator=(BundleAdjuster&&) noexcept = default;
 Result<SolverSummary> Solve(const SolverOptions& options, Problem* problem) {
   return BundleAdjuster().Solve(options, problem);
 }
-Result<LocalBaSummary> RunLocalBundleAdjustment(const LocalBaOptions& options, Problem* problem) {
-  return BundleAdjuster().RunLocalBundleAdjustment(options, problem);
+Result<LocalBaSummary> RunLocalBundleAdjustment(const LocalBaOptions& options, Problem* problem,
+                                                const std::atomic<bool>* interrupt) {
+  return BundleAdjuster().RunLocalBundleAdjustment(options, problem, interrupt);
 }
 Result<MarginalCovariances> ComputeMarginalCovariances(const SolverOptions& options, const Problem& problem,
                                                        const std::vector<int>& cameras) {
@@ -163,7 +164,8 @@ Status LocalBaOptions::Validate() const {
   return Status::Ok();
 }
 
-Result<LocalBaSummary> BundleAdjuster::RunLocalBundleAdjustment(const LocalBaOptions& options, Problem* problem) {
+Result<LocalBaSummary> BundleAdjuster::RunLocalBundleAdjustment(const LocalBaOptions& options, Problem* problem,
+                                                                 const std::atomic<bool>* interrupt) {
   ATTSLAM_CHECK(problem != nullptr);
   ATTSLAM_RETURN_IF_ERROR(options.Validate());
   LocalBaSummary out;
@@ -172,11 +174,25 @@ Result<LocalBaSummary> BundleAdjuster::RunLocalBundleAdjustment(const LocalBaOpt
   first.max_iterations = options.first_iterations;
   ATTSLAM_ASSIGN_OR_RETURN(out.first, Solve(first, problem));
   out.outliers_after_first = ClassifyOutliers(options.chi2_threshold, problem);
+  out.outliers_final = out.outliers_after_first;
+  if (options.second_iterations == 0) {
+    out.second_stage = SecondStage::kSkipped;
+    return out;
+  }
+  if (interrupt != nullptr && interrupt->load(std::memory_order_relaxed)) {
+    out.second_stage = SecondStage::kInterrupted;
+    return out;
+  }
   SolverOptions second = options.solver;
   second.huber_delta = 0.0;
   second.max_iterations = options.second_iterations;
   Result<SolverSummary> s2 = Solve(second, problem);
-  if (!s2.ok()) return s2.status().WithContext("local BA, second stage (after outlier rejection)");
+  if (!s2.ok()) {
+    // Solve fails before it writes anything back: the first stage's estimate and flags stand.
+    out.second_stage = SecondStage::kFailed;
+    out.second_status = s2.status().WithContext("local BA, second stage (after outlier rejection)");
+    return out;
+  }
   out.second = std::move(s2).value();
   out.outliers_final = ClassifyOutliers(options.chi2_threshold, problem);
   return out;

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <memory>
 #include <vector>
 
@@ -37,8 +38,18 @@ Result<SolverSummary> Solve(const SolverOptions& options, Problem* problem);
 // camera. Returns the number of outliers.
 int ClassifyOutliers(double chi2_threshold, Problem* problem);
 
-// ORB-SLAM's local bundle adjustment schedule: `first_iterations` with the Huber kernel, outliers classified,
-// `second_iterations` without the kernel (outliers excluded), outliers classified again.
+// ORB-SLAM's local bundle adjustment schedule (Optimizer::LocalBundleAdjustment), the one local mapping runs and
+// bench/ba times:
+//   1. `first_iterations` with the Huber kernel (huber_delta), then every observation classified (outliers out);
+//   2. unless `interrupt` is raised or second_iterations == 0: `second_iterations` without the kernel on the
+//      inliers, then classified again.
+// `interrupt` (may be null: never) is read once, between the stages, with relaxed ordering: tracking's request to
+// stop a running BA (ORB-SLAM's mbAbortBA, checked there at the same place). It orders no data, so a request seen
+// one check late costs one more stage, nothing else.
+// Errors: invalid options, and a failed first stage (nothing is changed then). A failed second stage is not an
+// error: the problem keeps the first stage's estimate and outlier flags (Solve changes nothing when it fails),
+// the summary says why in `second_status`. The initial two-view BA of a map is the same schedule with one stage
+// (second_iterations = 0).
 struct LocalBaOptions {
   SolverOptions solver;  // its huber_delta and max_iterations are set per stage
   int first_iterations = 5;
@@ -47,12 +58,21 @@ struct LocalBaOptions {
   double chi2_threshold = 5.991;     // 2 DoF, 95 %
   Status Validate() const;
 };
+enum class SecondStage {
+  kRan,          // `second` holds its summary (its own termination may still be a numerical failure)
+  kSkipped,      // second_iterations == 0
+  kInterrupted,  // the interrupt was raised after the first stage
+  kFailed,       // Solve returned an error (e.g. no free parameter left among the inliers): see second_status
+};
 struct LocalBaSummary {
   SolverSummary first, second;
   int outliers_after_first = 0;
-  int outliers_final = 0;
+  int outliers_final = 0;  // == outliers_after_first unless the second stage ran
+  SecondStage second_stage = SecondStage::kRan;
+  Status second_status;  // the error when second_stage == kFailed, Ok otherwise
 };
-Result<LocalBaSummary> RunLocalBundleAdjustment(const LocalBaOptions& options, Problem* problem);
+Result<LocalBaSummary> RunLocalBundleAdjustment(const LocalBaOptions& options, Problem* problem,
+                                                const std::atomic<bool>* interrupt = nullptr);
 
 // Marginal covariance of camera blocks at the current estimate: the C x C block of S^-1, S the undamped reduced
 // camera system (the cameras' information with every point marginalised; IRLS weights of options.huber_delta).
@@ -82,7 +102,8 @@ class BundleAdjuster {
   BundleAdjuster& operator=(BundleAdjuster&&) noexcept;
 
   Result<SolverSummary> Solve(const SolverOptions& options, Problem* problem);
-  Result<LocalBaSummary> RunLocalBundleAdjustment(const LocalBaOptions& options, Problem* problem);
+  Result<LocalBaSummary> RunLocalBundleAdjustment(const LocalBaOptions& options, Problem* problem,
+                                                  const std::atomic<bool>* interrupt = nullptr);
   Result<MarginalCovariances> ComputeMarginalCovariances(const SolverOptions& options, const Problem& problem,
                                                          const std::vector<int>& cameras);
   Result<Eigen::VectorXd> ComputeDampedStep(const SolverOptions& options, const Problem& problem, double radius);

@@ -5,6 +5,6 @@ if(NOT attslam_have_ba)
 endif()
 attslam_add_test(test_kernels_ba
   SOURCES jacobian_test.cc schur_test.cc solver_test.cc covariance_test.cc pose_optimizer_test.cc bal_reader_test.cc
-    linearize_kernel_test.cc
+    linearize_kernel_test.cc local_ba_schedule_test.cc
   LIBS attslam::kernels LABEL unit)
 attslam_add_test(test_kernels_ba_bal_data SOURCES bal_data_test.cc LIBS attslam::kernels LABEL data)
