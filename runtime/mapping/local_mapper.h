@@ -1,34 +1,41 @@
 // Local mapping: the only writer of the map. ORB-SLAM's LocalMapping for a monocular camera, fed by tracking's
-// messages (map/messages.h) and answering with LocalMapSnapshots.
+// messages (map/messages.h) and answering with LocalMapSnapshots. LocalMapper is the composition; each step is
+// a part of its own, with its own tests (tests/mapping):
 //
 // Per keyframe (ORB-SLAM's order):
-//   1. insert: observations of the points tracking matched, their normals, scale ranges and descriptors, and the
-//      keyframe's covisibility edges;
-//   2. cull recent points: found in < 25 % of the frames that should have seen them, or still seen by at most 2
-//      keyframes two keyframes after their creation;
-//   3. triangulate with the 20 best covisible keyframes (epipolar search, parallax, depth, reprojection chi^2 and
-//      scale-consistency checks);
-//   4. when no other keyframe waits: fuse duplicates with the neighbours (20 + their best 5), weighted local BA
-//      over the covisible window with the keyframes outside it fixed (weights = KeyFrameData::weights, the
-//      saliency seam), then cull keyframes whose points are 90 % seen by at least 3 other keyframes at the same or
-//      a finer scale;
+//   1. insert (keyframe_insertion.h): observations of the points tracking matched, their normals, scale ranges
+//      and descriptors, and the keyframe's covisibility edges;
+//   2. cull recent points (recent_points.h): found in < 25 % of the frames that should have seen them, or still
+//      seen by at most 2 keyframes two keyframes after their creation;
+//   3. triangulate (triangulation.h) with the 20 best covisible keyframes (epipolar search, parallax, depth,
+//      reprojection chi^2 and scale-consistency checks);
+//   4. when no other keyframe waits: fuse duplicates with the neighbours, 20 + their best 5 (fusion.h); weighted
+//      local BA over the covisible window with the keyframes outside it fixed (local_ba.h: weights =
+//      KeyFrameData::weights, the saliency seam; the schedule is kernels::ba::RunLocalBundleAdjustment, which
+//      tracking can interrupt between its stages); then cull keyframes whose points are 90 % seen by at least 3
+//      other keyframes at the same or a finer scale (keyframe_culling.h);
 //   5. publish a snapshot of the local map.
-// Initial maps get a full BA (20 iterations) and their median depth scaled to 1 first.
+// Initial maps get a full BA (the same problem builder and schedule, 20 iterations in one stage) and their median
+// depth scaled to 1 first.
 #pragma once
 
-#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <vector>
 
 #include "kernels/ba/bundle_adjuster.h"
+#include "kernels/common/isa.h"
 #include "runtime/core/camera.h"
 #include "runtime/frontend/frame_features.h"
 #include "runtime/map/local_map_snapshot.h"
 #include "runtime/map/map_types.h"
 #include "runtime/map/messages.h"
-#include "runtime/matching/matcher.h"
+#include "runtime/mapping/fusion.h"
+#include "runtime/mapping/local_ba.h"
+#include "runtime/mapping/point_refresh.h"
+#include "runtime/mapping/recent_points.h"
+#include "runtime/mapping/triangulation.h"
 #include "runtime/pipeline/interrupt_flag.h"
 
 namespace attslam::mapping {
@@ -79,6 +86,8 @@ class LocalMapper {
   LocalMapper(const LocalMapperOptions& options, const Camera& camera, const frontend::ScalePyramid& pyramid,
               kernels::Isa isa, PublishFn publish, pipeline::InterruptFlag* ba_interrupt);
   ~LocalMapper();
+  LocalMapper(const LocalMapper&) = delete;
+  LocalMapper& operator=(const LocalMapper&) = delete;
 
   // Handles one message; `more_pending` says another keyframe is already queued (fusion, BA and culling then
   // wait for it, as in ORB-SLAM).
@@ -90,45 +99,28 @@ class LocalMapper {
   int map_points() const { return map_ ? map_->NumGoodPoints() : 0; }
 
  private:
-  void CreateInitialMap(map::InitialMapMessage& message);
-  void InsertKeyFrame(map::NewKeyFrameMessage& message, bool more_pending);
+  void OnInitialMap(const map::InitialMapMessage& message);
+  void OnNewKeyFrame(const map::NewKeyFrameMessage& message, bool more_pending);
   void StartMap(int map_id);
-  map::KeyFrame* ProcessNewKeyFrame(map::NewKeyFrameMessage& message);
-  void CullRecentPoints(const map::KeyFrame* kf);
-  void CreateNewPoints(map::KeyFrame* kf);
-  void FuseWithNeighbours(map::KeyFrame* kf);
-  int Fuse(map::KeyFrame* target, const std::vector<map::MapPoint*>& points);
   void LocalBundleAdjustment(map::KeyFrame* kf);
-  void CullKeyFrames(map::KeyFrame* kf);
-  void UpdateDescriptor(map::MapPoint* point);
-  double MedianDepth(const map::KeyFrame* kf) const;
   void Publish(const map::KeyFrame* newest);
   void PublishEmpty(int map_id);
 
   LocalMapperOptions options_;
-  Camera camera_;
-  Eigen::Matrix3d K_, K_inv_;
-  frontend::ScalePyramid pyramid_;
-  matching::Matcher matcher_;
-  kernels::ba::BundleAdjuster bundle_adjuster_;
   PublishFn publish_;
   pipeline::InterruptFlag* ba_interrupt_;  // the pipeline's; may be null
 
+  // The parts, each with its scratch.
+  PointRefresher refresher_;
+  PointTriangulator triangulator_;
+  PointFuser fuser_;
+  WindowBundleAdjuster bundle_adjuster_;
+  RecentPoints recent_points_;
+
   std::unique_ptr<map::Map> map_;
   std::vector<std::unique_ptr<map::Map>> finished_maps_;  // maps given up by a reset, kept for the output
-  std::vector<map::MapPoint*> recent_points_;
   std::uint64_t version_ = 0;
   MappingStats stats_;
-
-  // Scratch, reused across keyframes.
-  std::vector<const std::uint8_t*> descriptor_rows_;
-  std::vector<int> descriptor_scratch_;
-  std::vector<std::pair<int, int>> pairs_;
-  std::vector<std::uint8_t> use1_, use2_;
-  std::vector<matching::FuseCandidate> fuse_candidates_;
-  std::vector<map::MapPoint*> fuse_points_;
-  std::vector<int> fuse_best_;
-  kernels::ba::Problem problem_;
 };
 
 }  // namespace attslam::mapping

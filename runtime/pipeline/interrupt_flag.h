@@ -15,6 +15,9 @@ class InterruptFlag {
   void Raise() { raised_.store(true, std::memory_order_relaxed); }
   void Clear() { raised_.store(false, std::memory_order_relaxed); }
   bool raised() const { return raised_.load(std::memory_order_relaxed); }
+  // The flag itself, for a reader below the pipeline layer: kernels::ba::RunLocalBundleAdjustment takes a
+  // const std::atomic<bool>* (kernels/ does not include runtime/) and loads it with relaxed ordering too.
+  const std::atomic<bool>* atomic() const { return &raised_; }
 
  private:
   std::atomic<bool> raised_{false};
