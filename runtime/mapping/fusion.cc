@@ -4,8 +4,8 @@
 
 namespace attslam::mapping {
 
-PointFuser::PointFuser(const Camera& camera, const frontend::ScalePyramid& pyramid, kernels::Isa isa,
-                       int neighbours, int second_neighbours)
+PointFuser::PointFuser(const Camera& camera, const frontend::ScalePyramid& pyramid, kernels::Isa isa, int neighbours,
+                       int second_neighbours)
     : camera_(camera),
       pyramid_(pyramid),
       matcher_(kernels::orb::SelectHammingKernels(isa)),
@@ -30,8 +30,7 @@ std::vector<map::KeyFrame*> PointFuser::Targets(map::KeyFrame* kf) const {
 }
 
 std::optional<matching::FuseCandidate> PointFuser::Project(const map::MapPoint& p, const SE3d& T_c_w,
-                                                           const Eigen::Vector3d& centre,
-                                                           const ImageBounds& b) const {
+                                                           const Eigen::Vector3d& centre, const ImageBounds& b) const {
   const Eigen::Vector3d p_c = T_c_w * p.p_w;
   if (p_c.z() <= 0) return std::nullopt;
   const Eigen::Vector2d uv(camera_.fx() * p_c.x() / p_c.z() + camera_.cx(),

@@ -21,8 +21,8 @@ class PointFuser {
  public:
   static constexpr double kMinDistanceFactor = 0.8;  // distance in [0.8 min_distance, 1.2 max_distance]
   static constexpr double kMaxDistanceFactor = 1.2;
-  static constexpr double kMinViewingCos = 0.5;       // within 60 degrees of the point's mean viewing direction
-  static constexpr double kRadiusFactor = 3.0;        // search radius 3 s^level px (ORB-SLAM's Fuse th = 3)
+  static constexpr double kMinViewingCos = 0.5;  // within 60 degrees of the point's mean viewing direction
+  static constexpr double kRadiusFactor = 3.0;   // search radius 3 s^level px (ORB-SLAM's Fuse th = 3)
 
   PointFuser(const Camera& camera, const frontend::ScalePyramid& pyramid, kernels::Isa isa, int neighbours,
              int second_neighbours);

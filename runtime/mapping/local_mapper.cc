@@ -31,9 +31,8 @@ Status LocalMapperOptions::Validate() const {
   return local_ba.Validate();
 }
 
-LocalMapper::LocalMapper(const LocalMapperOptions& options, const Camera& camera,
-                         const frontend::ScalePyramid& pyramid, kernels::Isa isa, PublishFn publish,
-                         pipeline::InterruptFlag* ba_interrupt)
+LocalMapper::LocalMapper(const LocalMapperOptions& options, const Camera& camera, const frontend::ScalePyramid& pyramid,
+                         kernels::Isa isa, PublishFn publish, pipeline::InterruptFlag* ba_interrupt)
     : options_(options),
       publish_(std::move(publish)),
       ba_interrupt_(ba_interrupt),

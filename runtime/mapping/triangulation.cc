@@ -51,7 +51,8 @@ TriangulatedPoint PointTriangulator::Check(const TriangulationView& v1, int i1, 
   }
   const int l1 = f1.level(i1), l2 = f2.level(i2);
   auto reprojection_ok = [&](const Eigen::Vector3d& p, const Eigen::Vector2d& u, int level) {
-    const Eigen::Vector2d proj(camera_.fx() * p.x() / p.z() + camera_.cx(), camera_.fy() * p.y() / p.z() + camera_.cy());
+    const Eigen::Vector2d proj(camera_.fx() * p.x() / p.z() + camera_.cx(),
+                               camera_.fy() * p.y() / p.z() + camera_.cy());
     return (proj - u).squaredNorm() <= kChi2Mono * pyramid_.sigma2[level];
   };
   if (!reprojection_ok(p1, u1, l1) || !reprojection_ok(p2, u2, l2)) {

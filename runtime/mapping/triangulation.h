@@ -45,8 +45,8 @@ struct TriangulatedPoint {
 
 class PointTriangulator {
  public:
-  static constexpr double kChi2Mono = 5.991;       // 2 DoF, 95 %
-  static constexpr double kMinCosParallax = 0.0;   // exclusive
+  static constexpr double kChi2Mono = 5.991;      // 2 DoF, 95 %
+  static constexpr double kMinCosParallax = 0.0;  // exclusive
   static constexpr double kMaxCosParallax = 0.9998;
   static constexpr double kMinBaselineDepthRatio = 0.01;
 

@@ -22,7 +22,9 @@ using map::test_util::MakeData;
 using map::test_util::MapBuilder;
 using map::test_util::PoseWithCentre;
 
-PointRefresher Refresher() { return PointRefresher(kernels::Isa::kScalar, frontend::ScalePyramid::Make(8, 1.2)); }
+PointRefresher Refresher() {
+  return PointRefresher(kernels::Isa::kScalar, frontend::ScalePyramid::Make(8, 1.2));
+}
 
 TEST(InsertKeyFrame, AddsTheMatchedPointsObservationsCountsAndEdges) {
   MapBuilder m(40);
@@ -38,9 +40,9 @@ TEST(InsertKeyFrame, AddsTheMatchedPointsObservationsCountsAndEdges) {
   msg.T_c_w = PoseWithCentre({2, 0, 0});
   msg.point_ids.assign(30, map::kNoId);
   for (int i = 0; i < 16; ++i) msg.point_ids[i] = shared[i]->id;  // keypoints 0 .. 15 -> points 0 .. 15
-  msg.point_ids[20] = 999;                                          // an id the map does not hold
-  msg.point_ids[21] = shared[19]->id;                                // a bad point
-  msg.point_ids[22] = shared[3]->id;                                 // point 3 again: kf sees it at 3 already
+  msg.point_ids[20] = 999;                                        // an id the map does not hold
+  msg.point_ids[21] = shared[19]->id;                             // a bad point
+  msg.point_ids[22] = shared[3]->id;                              // point 3 again: kf sees it at 3 already
   msg.visibility = {{shared[0]->id, 4, 3}, {shared[17]->id, 2, 0}, {shared[19]->id, 5, 5}, {999, 1, 1}};
 
   PointRefresher refresher = Refresher();

@@ -38,7 +38,9 @@ inline Camera MakeCamera() {
   return *camera;
 }
 
-inline frontend::ScalePyramid Pyramid() { return frontend::ScalePyramid::Make(8, 1.2); }
+inline frontend::ScalePyramid Pyramid() {
+  return frontend::ScalePyramid::Make(8, 1.2);
+}
 
 // Pixel of p_w in a camera at T_c_w (pinhole, no bounds check).
 inline Eigen::Vector2d Project(const Camera& camera, const SE3d& T_c_w, const Eigen::Vector3d& p_w) {
@@ -47,7 +49,9 @@ inline Eigen::Vector2d Project(const Camera& camera, const SE3d& T_c_w, const Ei
 }
 
 // T_c_w of a camera with identity rotation centred at c.
-inline SE3d Centred(const Eigen::Vector3d& c) { return SE3d(Eigen::Matrix3d::Identity(), -c); }
+inline SE3d Centred(const Eigen::Vector3d& c) {
+  return SE3d(Eigen::Matrix3d::Identity(), -c);
+}
 
 using Descriptor = std::array<std::uint8_t, 32>;
 

@@ -18,7 +18,8 @@ using map::MapPoint;
 using map::test_util::MapBuilder;
 
 // Keyframe data with one keypoint per descriptor, keypoint i at level levels[i].
-std::shared_ptr<const map::KeyFrameData> DataWith(map::KeyFrameId id, const std::vector<std::array<std::uint8_t, 32>>& d,
+std::shared_ptr<const map::KeyFrameData> DataWith(map::KeyFrameId id,
+                                                  const std::vector<std::array<std::uint8_t, 32>>& d,
                                                   const std::vector<int>& levels) {
   auto data = std::make_shared<map::KeyFrameData>(*map::test_util::MakeData(id, static_cast<int>(d.size()), levels));
   data->features.descriptors.clear();
