@@ -12,8 +12,8 @@
 //   4. when no other keyframe waits: fuse duplicates with the neighbours, 20 + their best 5 (fusion.h); weighted
 //      local BA over the covisible window with the keyframes outside it fixed (local_ba.h: weights =
 //      KeyFrameData::weights, the saliency seam; the schedule is kernels::ba::RunLocalBundleAdjustment, which
-//      tracking can interrupt between its stages); then cull keyframes whose points are 90 % seen by at least 3
-//      other keyframes at the same or a finer scale (keyframe_culling.h);
+//      tracking can interrupt between its stages); then cull keyframes more than 90 % of whose points are seen
+//      by at least 3 other keyframes at the same, a finer or the next coarser octave (keyframe_culling.h);
 //   5. publish a snapshot of the local map.
 // Initial maps get a full BA (the same problem builder and schedule, 20 iterations in one stage) and their median
 // depth scaled to 1 first.
