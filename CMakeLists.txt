@@ -32,11 +32,13 @@ include(AttslamCompilerFlags)
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)  # header-only; kernels/cnn reads safetensors headers with it
 if(NOT ATTSLAM_KERNELS_ONLY)
   find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d saliency)
   find_package(TBB REQUIRED)
   find_package(CHOLMOD REQUIRED)  # kernels/ba: on the host the BA kernel is part of the product
-  find_package(nlohmann_json 3 REQUIRED)
+  find_package(yaml-cpp REQUIRED)  # runtime/io: EuRoC sensor.yaml
+  find_package(CLI11 CONFIG REQUIRED)  # runtime/apps and bench/: command-line options
 endif()
 
 add_subdirectory(kernels)

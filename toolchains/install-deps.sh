@@ -17,6 +17,8 @@ packages=(
   libsuitesparse-dev
   libtbb-dev
   nlohmann-json3-dev
+  libyaml-cpp-dev
+  libcli11-dev
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
 )
