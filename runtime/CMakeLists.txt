@@ -8,7 +8,7 @@ target_include_directories(attslam_runtime PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/attslam>)
 target_link_libraries(attslam_runtime
   PUBLIC attslam::kernels Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE TBB::tbb nlohmann_json::nlohmann_json attslam_warnings)
+  PRIVATE TBB::tbb nlohmann_json::nlohmann_json yaml-cpp attslam_warnings)
 target_include_directories(attslam_runtime SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_features(attslam_runtime PUBLIC cxx_std_20)
 

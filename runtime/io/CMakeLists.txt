@@ -7,7 +7,6 @@ target_sources(attslam_runtime PRIVATE
   kitti.cc
   sequence.cc
   settings.cc
-  simple_yaml.cc
   text_file.cc
   tum.cc
 )

@@ -1,9 +1,11 @@
 #include "runtime/io/euroc.h"
 
 #include <cmath>
+#include <set>
 #include <string>
 
-#include "runtime/io/simple_yaml.h"
+#include <yaml-cpp/yaml.h>
+
 #include "runtime/io/text_file.h"
 
 namespace attslam::io {
@@ -21,31 +23,152 @@ std::string Field(std::string_view s) {
   return "'" + std::string(s) + "'";
 }
 
-Result<SE3d> ParseTbs(const YamlDocument& doc, const YamlNode& root) {
-  ATTSLAM_ASSIGN_OR_RETURN(const YamlNode* tbs, doc.Require(root, "T_BS", "T_BS", "a map with cols, rows, data"));
-  if (tbs->kind != YamlNode::Kind::kMap) {
-    return doc.ErrorAt(tbs->line, "T_BS: expected a map with cols: 4, rows: 4, data: [16 numbers]");
+// sensor.yaml is read with yaml-cpp, not cv::FileStorage. OpenCV 4.6 recognises a YAML file only by a leading
+// "%YAML" directive: on the files EuRoC ships, which start with "# General sensor definitions.",
+// cv::FileStorage(path, READ) throws "Input file is invalid" (persistence.cpp:692), also with FORMAT_YAML given,
+// because the format flag is ignored when reading. yaml-cpp reads those files unchanged, and skips the
+// "%YAML:1.0" line that copies made for OpenCV readers (Kimera's, ../shared/data's) put in front.
+//
+// The document's scalars are converted here, not by yaml-cpp's as<T>() (which reads integers with base
+// detection, so "010" would be 8): numbers go through ParseDouble / ParseInt64 (std::from_chars), as in every
+// other reader of runtime/io. Every message names the file, the line (yaml-cpp's 0-based mark + 1) and the field.
+class SensorYaml {
+ public:
+  static Result<SensorYaml> Read(const fs::path& path) {
+    ATTSLAM_ASSIGN_OR_RETURN(const TextFile file, TextFile::Read(path));  // NotFound / IoError with the path
+    std::string text;
+    for (const TextLine& line : file.lines()) text += line.text + "\n";
+    SensorYaml doc;
+    doc.path_ = file.path();
+    try {
+      doc.root_ = YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      return Status::ParseErrorAt(doc.path_, e.mark.is_null() ? 0 : e.mark.line + 1, e.msg + " (yaml-cpp)");
+    }
+    if (!doc.root_.IsMap()) {
+      return doc.ErrorAt(
+          doc.root_, "expected a map of sensor fields (camera_model, intrinsics, ...), found " + Describe(doc.root_));
+    }
+    ATTSLAM_RETURN_IF_ERROR(doc.CheckUniqueKeys(doc.root_));
+    return doc;
   }
-  ATTSLAM_ASSIGN_OR_RETURN(const long long rows, doc.GetInteger(*tbs, "rows", "T_BS.rows"));
-  ATTSLAM_ASSIGN_OR_RETURN(const long long cols, doc.GetInteger(*tbs, "cols", "T_BS.cols"));
+
+  const std::string& path() const { return path_; }
+  const YAML::Node& root() const { return root_; }
+
+  Status ErrorAt(const YAML::Node& node, std::string_view what) const {
+    const YAML::Mark mark = node.Mark();
+    return Status::ParseErrorAt(path_, mark.is_null() ? 0 : mark.line + 1, what);
+  }
+
+  // The value of `key` in `map`, or an undefined node. `name` is how the key is shown in messages ("T_BS.data").
+  static YAML::Node Find(const YAML::Node& map, std::string_view key) {
+    for (const auto& entry : map) {
+      if (entry.first.IsScalar() && entry.first.Scalar() == key) return entry.second;
+    }
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
+  Result<YAML::Node> Require(const YAML::Node& map, std::string_view key, std::string_view name,
+                             std::string_view expected) const {
+    YAML::Node value = Find(map, key);
+    if (!value.IsDefined()) {
+      return Status::ParseErrorAt(path_, 0,
+                                  "missing field '" + std::string(name) + "' (expected " + std::string(expected) + ")");
+    }
+    return value;
+  }
+  Result<std::string> GetString(const YAML::Node& map, std::string_view key, std::string_view name) const {
+    ATTSLAM_ASSIGN_OR_RETURN(const YAML::Node v, Require(map, key, name, "a text value"));
+    if (!v.IsScalar()) return ErrorAt(v, std::string(name) + ": expected a text value, found " + Describe(v));
+    return v.Scalar();
+  }
+  Result<double> GetNumber(const YAML::Node& map, std::string_view key, std::string_view name) const {
+    ATTSLAM_ASSIGN_OR_RETURN(const YAML::Node v, Require(map, key, name, "a number"));
+    return Number(v, name);
+  }
+  Result<long long> GetInteger(const YAML::Node& map, std::string_view key, std::string_view name) const {
+    ATTSLAM_ASSIGN_OR_RETURN(const YAML::Node v, Require(map, key, name, "an integer"));
+    const std::optional<long long> i = v.IsScalar() ? ParseInt64(v.Scalar()) : std::nullopt;
+    if (!i) return ErrorAt(v, std::string(name) + ": expected an integer, found " + Describe(v));
+    return *i;
+  }
+  // A sequence of finite numbers; `count` > 0 requires exactly that many, `what` describes them for messages.
+  Result<std::vector<double>> GetNumbers(const YAML::Node& map, std::string_view key, std::string_view name,
+                                         std::size_t count, std::string_view what) const {
+    ATTSLAM_ASSIGN_OR_RETURN(const YAML::Node v, Require(map, key, name, what));
+    if (!v.IsSequence()) {
+      return ErrorAt(v, std::string(name) + ": expected a list " + std::string(what) + ", found " + Describe(v));
+    }
+    if (count > 0 && v.size() != count) {
+      return ErrorAt(v, std::string(name) + ": expected " + std::to_string(count) + " numbers " + std::string(what) +
+                            ", found " + std::to_string(v.size()));
+    }
+    std::vector<double> out;
+    out.reserve(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      ATTSLAM_ASSIGN_OR_RETURN(const double d, Number(v[i], std::string(name) + "[" + std::to_string(i) + "]"));
+      out.push_back(d);
+    }
+    return out;
+  }
+
+ private:
+  static std::string Describe(const YAML::Node& n) {
+    if (n.IsScalar()) return Field(n.Scalar());
+    if (n.IsSequence()) return "a list";
+    if (n.IsMap()) return "a map";
+    return "an empty value";
+  }
+  Result<double> Number(const YAML::Node& v, std::string_view name) const {
+    const std::optional<double> d = v.IsScalar() ? ParseDouble(v.Scalar()) : std::nullopt;
+    if (!d || !std::isfinite(*d))
+      return ErrorAt(v, std::string(name) + ": expected a finite number, found " + Describe(v));
+    return *d;
+  }
+  // YAML forbids a key twice in one map, but yaml-cpp keeps both and Find would see the first: reject it.
+  Status CheckUniqueKeys(const YAML::Node& node) const {
+    if (node.IsSequence()) {
+      for (const YAML::Node& item : node) ATTSLAM_RETURN_IF_ERROR(CheckUniqueKeys(item));
+    }
+    if (!node.IsMap()) return Status::Ok();
+    std::set<std::string> keys;
+    for (const auto& entry : node) {
+      if (!entry.first.IsScalar()) return ErrorAt(entry.first, "expected a plain key, found " + Describe(entry.first));
+      if (!keys.insert(entry.first.Scalar()).second) {
+        return ErrorAt(entry.first, "duplicate key " + Field(entry.first.Scalar()));
+      }
+      ATTSLAM_RETURN_IF_ERROR(CheckUniqueKeys(entry.second));
+    }
+    return Status::Ok();
+  }
+
+  std::string path_;
+  YAML::Node root_;
+};
+
+Result<SE3d> ParseTbs(const SensorYaml& doc, const YAML::Node& root) {
+  ATTSLAM_ASSIGN_OR_RETURN(const YAML::Node tbs, doc.Require(root, "T_BS", "T_BS", "a map with cols, rows, data"));
+  if (!tbs.IsMap()) return doc.ErrorAt(tbs, "T_BS: expected a map with cols: 4, rows: 4, data: [16 numbers]");
+  ATTSLAM_ASSIGN_OR_RETURN(const long long rows, doc.GetInteger(tbs, "rows", "T_BS.rows"));
+  ATTSLAM_ASSIGN_OR_RETURN(const long long cols, doc.GetInteger(tbs, "cols", "T_BS.cols"));
   if (rows != 4 || cols != 4) {
-    return doc.ErrorAt(tbs->line, "T_BS: expected a 4x4 matrix, found rows " + std::to_string(rows) + ", cols " +
-                                      std::to_string(cols));
+    return doc.ErrorAt(
+        tbs, "T_BS: expected a 4x4 matrix, found rows " + std::to_string(rows) + ", cols " + std::to_string(cols));
   }
   ATTSLAM_ASSIGN_OR_RETURN(std::vector<double> d,
-                           doc.GetNumbers(*tbs, "data", "T_BS.data", 16, "(row-major 4x4 matrix)"));
+                           doc.GetNumbers(tbs, "data", "T_BS.data", 16, "(row-major 4x4 matrix)"));
   Eigen::Matrix4d m;
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) m(r, c) = d[static_cast<std::size_t>(4 * r + c)];
   }
-  const long line = tbs->Find("data")->line;
+  const YAML::Node data = SensorYaml::Find(tbs, "data");
   if (m.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) {
-    return doc.ErrorAt(line, "T_BS.data: expected the last row 0, 0, 0, 1 of a rigid transform");
+    return doc.ErrorAt(data, "T_BS.data: expected the last row 0, 0, 0, 1 of a rigid transform");
   }
   const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
   const double ortho_error = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (ortho_error > kRotationTolerance || R.determinant() <= 0) {
-    return doc.ErrorAt(line, "T_BS.data: the rotation block is not a rotation (|R^T R - I| = " +
+    return doc.ErrorAt(data, "T_BS.data: the rotation block is not a rotation (|R^T R - I| = " +
                                  FormatDouble(ortho_error) + ", det " + FormatDouble(R.determinant()) + ")");
   }
   return SE3d::FromMatrix(m);
@@ -93,14 +216,15 @@ Result<std::vector<ImageFrame>> ReadEurocImageList(const fs::path& csv_path, con
 }
 
 Result<CameraCalibration> ReadEurocCameraYaml(const fs::path& yaml_path) {
-  ATTSLAM_ASSIGN_OR_RETURN(YamlDocument doc, YamlDocument::Read(yaml_path));
-  const YamlNode& root = doc.root();
+  ATTSLAM_ASSIGN_OR_RETURN(const SensorYaml doc, SensorYaml::Read(yaml_path));
+  const YAML::Node& root = doc.root();
   CameraCalibration cam;
 
   ATTSLAM_ASSIGN_OR_RETURN(const std::string model, doc.GetString(root, "camera_model", "camera_model"));
   if (model != "pinhole") {
-    return doc.ErrorAt(root.Find("camera_model")->line, "camera_model: expected 'pinhole', found " + Field(model) +
-                                                            " (only pinhole cameras are supported)");
+    return doc.ErrorAt(
+        SensorYaml::Find(root, "camera_model"),
+        "camera_model: expected 'pinhole', found " + Field(model) + " (only pinhole cameras are supported)");
   }
   ATTSLAM_ASSIGN_OR_RETURN(std::vector<double> k,
                            doc.GetNumbers(root, "intrinsics", "intrinsics", 4, "[fu, fv, cu, cv]"));
@@ -118,7 +242,7 @@ Result<CameraCalibration> ReadEurocCameraYaml(const fs::path& yaml_path) {
     cam.model = CameraModelType::kEquidistant;
     expected_coefficients = "[k1, k2, k3, k4]";
   } else {
-    return doc.ErrorAt(root.Find("distortion_model")->line,
+    return doc.ErrorAt(SensorYaml::Find(root, "distortion_model"),
                        "distortion_model: expected 'radial-tangential' or 'equidistant', found " + Field(dist));
   }
   ATTSLAM_ASSIGN_OR_RETURN(std::vector<double> d, doc.GetNumbers(root, "distortion_coefficients",
@@ -129,17 +253,17 @@ Result<CameraCalibration> ReadEurocCameraYaml(const fs::path& yaml_path) {
                            doc.GetNumbers(root, "resolution", "resolution", 2, "[width, height]"));
   for (std::size_t i = 0; i < 2; ++i) {
     if (res[i] != std::floor(res[i]) || res[i] < 1 || res[i] > 1e6) {
-      return doc.ErrorAt(root.Find("resolution")->line,
+      return doc.ErrorAt(SensorYaml::Find(root, "resolution"),
                          "resolution: expected two positive integers [width, height], found " + FormatDouble(res[i]));
     }
   }
   cam.width = static_cast<int>(res[0]);
   cam.height = static_cast<int>(res[1]);
 
-  if (root.Find("rate_hz") != nullptr) {
+  if (SensorYaml::Find(root, "rate_hz").IsDefined()) {
     ATTSLAM_ASSIGN_OR_RETURN(cam.rate_hz, doc.GetNumber(root, "rate_hz", "rate_hz"));
   }
-  if (root.Find("T_BS") != nullptr) {
+  if (SensorYaml::Find(root, "T_BS").IsDefined()) {
     ATTSLAM_ASSIGN_OR_RETURN(cam.T_b_c, ParseTbs(doc, root));
   }
   const Status valid = cam.Validate();

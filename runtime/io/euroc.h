@@ -2,7 +2,7 @@
 //
 //   <root>/mav0/cam0/data.csv                        "#timestamp [ns],filename", then "ns,name.png" rows
 //   <root>/mav0/cam0/data/<name>.png                 8-bit grey frames
-//   <root>/mav0/cam0/sensor.yaml                     calibration in EuRoC's plain YAML (see simple_yaml.h)
+//   <root>/mav0/cam0/sensor.yaml                     calibration in EuRoC's plain YAML (yaml-cpp)
 //   <root>/mav0/state_groundtruth_estimate0/data.csv optional: ns, p_RS_R xyz, q_RS wxyz, v, b_w, b_a (17 cols)
 //
 // Conventions: T_BS in sensor.yaml maps sensor (camera) to body coordinates, so CameraCalibration::T_b_c =

@@ -209,14 +209,80 @@ TEST(EurocReader, SensorYamlBadValuesNameTheLine) {
               HasSubstr(":19: distortion_model: expected 'radial-tangential' or 'equidistant', found 'fov'"));
   EXPECT_THAT(replace("0.999557249008", "nan"), HasSubstr(":10: T_BS.data[4]: expected a finite number, found 'nan'"));
   EXPECT_THAT(replace("0.999557249008", "0.5"), HasSubstr(":9: T_BS.data: the rotation block is not a rotation"));
+  // A syntax error is yaml-cpp's, at the line where it notices (here the end of the file).
   EXPECT_THAT(replace("1.76187114e-05]", "1.76187114e-05"),
-              HasSubstr(":20: the list opened with '[' here has no closing ']'"));
+              HasSubstr(path.string() + ":21: end of sequence flow not found (yaml-cpp)"));
   EXPECT_THAT(replace("[752, 480]", "[752.5, 480]"),
               HasSubstr(":16: resolution: expected two positive integers [width, height], found 752.5"));
   EXPECT_THAT(replace("458.654,", "-458.654,"), HasSubstr(path.string() + ": camera.fx: must be > 0"));
   // Equidistant is accepted.
   EXPECT_EQ(replace("radial-tangential", "equidistant"), "");
   EXPECT_EQ(ReadEurocCameraYaml(path)->model, CameraModelType::kEquidistant);
+}
+
+// sensor.yaml as EuRoC ships it (a comment on the first line) and as copies made for OpenCV readers have it
+// (%YAML:1.0 first, as ../shared/data's): yaml-cpp reads both to the same calibration. cv::FileStorage refuses the
+// first ("Input file is invalid"), which is why the reader does not use it.
+TEST(EurocReader, SensorYamlWithAndWithoutTheOpenCvDirective) {
+  TempDir tmp;
+  WriteText(tmp / "plain.yaml", testing::kEurocSensorYaml);
+  WriteText(tmp / "opencv.yaml", "%YAML:1.0\n" + std::string(testing::kEurocSensorYaml));
+  const Result<CameraCalibration> plain = ReadEurocCameraYaml(tmp / "plain.yaml");
+  const Result<CameraCalibration> opencv = ReadEurocCameraYaml(tmp / "opencv.yaml");
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  ASSERT_TRUE(opencv.ok()) << opencv.status().ToString();
+  for (const CameraCalibration* c : {&*plain, &*opencv}) {
+    EXPECT_EQ(c->model, CameraModelType::kPinholeRadtan);
+    EXPECT_EQ(c->width, 752);
+    EXPECT_EQ(c->height, 480);
+    EXPECT_EQ(c->rate_hz, 20.0);
+    EXPECT_EQ(c->fx, 458.654);
+    EXPECT_EQ(c->cy, 248.375);
+    EXPECT_EQ(c->distortion[3], 1.76187114e-05);
+    EXPECT_EQ(c->T_b_c.translation(), Eigen::Vector3d(kTbs[3], kTbs[7], kTbs[11]));
+  }
+  EXPECT_EQ(plain->T_b_c.matrix(), opencv->T_b_c.matrix());
+  // Lines count the directive: the intrinsics are on line 18 of the plain file and 19 of the other.
+  std::string bad(testing::kEurocSensorYaml);
+  bad.replace(bad.find("[458.654, 457.296, 367.215, 248.375]"), 36, "[458.654, 457.296, 367.215]");
+  WriteText(tmp / "plain.yaml", bad);
+  WriteText(tmp / "opencv.yaml", "%YAML:1.0\n" + bad);
+  EXPECT_THAT(ReadEurocCameraYaml(tmp / "plain.yaml").status().message(), HasSubstr("plain.yaml:18: intrinsics"));
+  EXPECT_THAT(ReadEurocCameraYaml(tmp / "opencv.yaml").status().message(), HasSubstr("opencv.yaml:19: intrinsics"));
+}
+
+TEST(EurocReader, SensorYamlStructureErrorsNameTheFileAndLine) {
+  TempDir tmp;
+  const std::filesystem::path path = tmp / "sensor.yaml";
+  const auto read = [&](std::string_view text) {
+    WriteText(path, text);
+    return ReadEurocCameraYaml(path).status();
+  };
+  const auto replaced = [&](std::string_view from, std::string_view to) {
+    std::string yaml(testing::kEurocSensorYaml);
+    yaml.replace(yaml.find(from), from.size(), to);
+    return read(yaml).message();
+  };
+  const std::string p = path.string();
+  EXPECT_THAT(read("camera_model: pinhole\ncamera_model: pinhole\n").message(),
+              HasSubstr(p + ":2: duplicate key 'camera_model'"));
+  EXPECT_THAT(replaced("  rows: 4\n", "  rows: 4\n  rows: 4\n"), HasSubstr(p + ":9: duplicate key 'rows'"));
+  EXPECT_THAT(read("just text\n").message(), HasSubstr(p + ":1: expected a map of sensor fields"));
+  EXPECT_THAT(read("").message(), HasSubstr("expected a map of sensor fields (camera_model, intrinsics, ...), "
+                                            "found an empty value"));
+  EXPECT_THAT(replaced("[458.654, 457.296, 367.215, 248.375]", "{fu: 458.654}"),
+              HasSubstr(p + ":18: intrinsics: expected a list [fu, fv, cu, cv], found a map"));
+  EXPECT_THAT(replaced("camera_model: pinhole", "camera_model: [pinhole]"),
+              HasSubstr(p + ":17: camera_model: expected a text value, found a list"));
+  EXPECT_THAT(replaced("  rows: 4", "  rows: four"), HasSubstr(p + ":8: T_BS.rows: expected an integer, found 'four'"));
+  EXPECT_THAT(replaced("T_BS:\n", "T_BS: 1\nX:\n"), HasSubstr(p + ":6: T_BS: expected a map"));
+  // Syntax errors are yaml-cpp's, with its line.
+  const Status tab = read("T_BS:\n\tcols: 4\n");
+  EXPECT_EQ(tab.code(), StatusCode::kParseError);
+  EXPECT_THAT(tab.message(), HasSubstr(p + ":2: "));
+  EXPECT_THAT(tab.message(), HasSubstr("(yaml-cpp)"));
+  EXPECT_THAT(read("a: [1, 2\nb: 3\n").message(), HasSubstr("(yaml-cpp)"));
+  EXPECT_EQ(ReadEurocCameraYaml(tmp / "absent.yaml").status().code(), StatusCode::kNotFound);
 }
 
 TEST(EurocReader, GroundTruthBadRows) {
