@@ -26,3 +26,7 @@ endif()
 # AVX2 flags include -mfma; aarch64 has FMA in the baseline).
 set_property(SOURCE ${_cnn_ops_sources} TARGET_DIRECTORY attslam_kernels APPEND PROPERTY COMPILE_OPTIONS
   -ffp-contract=off)
+# safetensors headers are JSON, read and written with nlohmann_json (header-only, arch-independent under
+# /usr/include, so the aarch64 cross build finds it too). BUILD_INTERFACE: it is an implementation detail of
+# safetensors.cc, so the installed package does not ask consumers for it.
+target_link_libraries(attslam_kernels PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

@@ -2,15 +2,13 @@
 
 #include <algorithm>
 #include <bit>
-#include <charconv>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
 #include <set>
 #include <utility>
 
-#include "kernels/cnn/header_json.h"
+#include <nlohmann/json.hpp>
 
 namespace attslam::kernels::cnn {
 
@@ -18,11 +16,78 @@ static_assert(std::endian::native == std::endian::little, "safetensors data is l
 
 namespace {
 
-using internal::AppendJsonString;
-using internal::Json;
-using internal::JsonParser;
+// ordered_json keeps the members in file order, so the writer emits "dtype", "shape", "data_offsets" in the
+// order of the reference implementation and the reader reports the first bad tensor of the file.
+using Json = nlohmann::ordered_json;
 
 constexpr std::uint64_t kMaxHeaderBytes = 100u << 20;  // the limit of the reference (Rust) implementation
+constexpr int kMaxJsonDepth = 32;                      // safetensors headers nest 3 deep
+
+// A SAX pass over the header before the DOM parse, for what nlohmann's DOM parser accepts silently: a key twice in
+// one object (the DOM keeps the last; the format allows each tensor, field and metadata key once) and nesting
+// deep enough that the recursive dump() of an error message could exhaust the stack. It also turns a syntax error
+// into a message with its position. Builds nothing.
+class HeaderChecker final : public nlohmann::json_sax<Json> {
+ public:
+  const std::string& error() const { return error_; }
+
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override {
+    if (++depth_ > kMaxJsonDepth) return Fail("bad JSON header: nested deeper than " + std::to_string(kMaxJsonDepth));
+    objects_.push_back({last_key_, {}});
+    return true;
+  }
+  bool key(string_t& k) override {
+    Object& o = objects_.back();
+    if (!o.keys.insert(k).second) {
+      const std::string q = "\"" + k + "\"";
+      return Fail(objects_.size() == 1        ? "duplicate tensor " + q + " in the header"
+                  : o.owner == "__metadata__" ? "__metadata__: duplicate key " + q
+                  : objects_.size() == 2      ? "tensor " + o.owner + ": duplicate field " + q
+                                              : "duplicate key " + q + " in " + o.owner);
+    }
+    last_key_ = k;
+    return true;
+  }
+  bool end_object() override {
+    objects_.pop_back();
+    --depth_;
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    if (++depth_ > kMaxJsonDepth) return Fail("bad JSON header: nested deeper than " + std::to_string(kMaxJsonDepth));
+    return true;
+  }
+  bool end_array() override {
+    --depth_;
+    return true;
+  }
+  // what() says where: "[json.exception.parse_error.101] parse error at line 1, column 21: syntax error ...".
+  bool parse_error(std::size_t, const std::string&, const Json::exception& e) override {
+    return Fail(std::string("bad JSON header: ") + e.what());
+  }
+
+ private:
+  struct Object {
+    std::string owner;  // the key this object is the value of ("" for the root)
+    std::set<std::string> keys;
+  };
+  bool Fail(std::string what) {
+    error_ = std::move(what);
+    return false;
+  }
+
+  int depth_ = 0;
+  std::string last_key_;
+  std::vector<Object> objects_;
+  std::string error_;
+};
 
 struct DtypeInfo {
   StDtype dtype;
@@ -36,12 +101,14 @@ constexpr DtypeInfo kDtypes[] = {
     {StDtype::kF64, "F64", 8},
 };
 
-// A non-negative integer literal that fits int64 (no sign, fraction or exponent).
+// A non-negative integer that fits int64. nlohmann stores "3" as unsigned, "-3" and "-0" as signed, "3.0", "3e0"
+// and integers past uint64 as floating point: only the first is a count, as the format wants.
 bool ParseCount(const Json& v, std::int64_t& out) {
-  if (v.type != Json::kNumber || v.str.empty() || v.str[0] == '-') return false;
-  const char* end = v.str.data() + v.str.size();
-  const auto r = std::from_chars(v.str.data(), end, out);
-  return r.ec == std::errc() && r.ptr == end;
+  if (!v.is_number_unsigned()) return false;
+  const std::uint64_t u = v.get<std::uint64_t>();
+  if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) return false;
+  out = static_cast<std::int64_t>(u);
+  return true;
 }
 
 template <typename T>
@@ -134,30 +201,20 @@ Result<std::string> SerializeSafetensors(const SafetensorsFile& file) {
   std::size_t offset = 0;
   for (const std::size_t i : order) begin[i] = offset, offset += file.tensors[i].data.size();
 
-  std::string header = "{";
-  bool first = true;
-  if (!file.metadata.empty()) {
-    header += "\"__metadata__\":{";
-    for (const auto& [k, v] : file.metadata) {
-      if (!first) header += ',';
-      first = false;
-      AppendJsonString(header, k);
-      header += ':';
-      AppendJsonString(header, v);
-    }
-    header += '}';
-    first = false;
-  }
+  Json root = Json::object();
+  if (!file.metadata.empty()) root["__metadata__"] = file.metadata;  // std::map: sorted keys, as before
   for (std::size_t i = 0; i < file.tensors.size(); ++i) {
     const StTensor& t = file.tensors[i];
-    if (!first) header += ',';
-    first = false;
-    AppendJsonString(header, t.name);
-    header += ":{\"dtype\":\"" + std::string(StDtypeName(t.dtype)) + "\",\"shape\":[";
-    for (std::size_t d = 0; d < t.shape.size(); ++d) header += (d ? "," : "") + std::to_string(t.shape[d]);
-    header += "],\"data_offsets\":[" + std::to_string(begin[i]) + "," + std::to_string(begin[i] + t.data.size()) + "]}";
+    root[t.name] = {{"dtype", StDtypeName(t.dtype)},
+                    {"shape", t.shape},
+                    {"data_offsets", Json::array({begin[i], begin[i] + t.data.size()})}};
   }
-  header += '}';
+  std::string header;
+  try {
+    header = root.dump();                // compact: {"__metadata__":{"k":"v"},"a":{"dtype":"F32","shape":[2],...}}
+  } catch (const Json::type_error& e) {  // 316: a name or metadata string that is not UTF-8
+    return Status::InvalidArgument(std::string("safetensors: the header must be UTF-8: ") + e.what());
+  }
   header.append((8 - header.size() % 8) % 8, ' ');
 
   std::string out;
@@ -187,63 +244,60 @@ Result<SafetensorsFile> ParseSafetensors(std::string_view bytes, std::string_vie
   }
   const std::string_view header = bytes.substr(8, n);
   const std::string_view data = bytes.substr(8 + n);
-  Json root;
-  std::string jerr;
-  if (!JsonParser(header).ParseDocument(root, jerr)) return err("bad JSON header: " + jerr);
-  if (root.type != Json::kObject) return err("bad header: expected a JSON object");
+  HeaderChecker checker;
+  if (!Json::sax_parse(header, &checker)) return err(checker.error());
+  const Json root = Json::parse(header);  // cannot throw: the checker parsed the same text
+  if (!root.is_object()) return err("bad header: expected a JSON object");
 
   SafetensorsFile file;
-  std::set<std::string> names;
   struct Span {
     std::int64_t begin, end;
     std::size_t tensor;
   };
   std::vector<Span> spans;
   std::vector<StTensor> tensors;
-  for (const auto& [name, v] : root.members) {
-    if (!names.insert(name).second) return err("duplicate tensor \"" + name + "\" in the header");
+  for (const auto& [name, v] : root.items()) {
     if (name == "__metadata__") {
-      if (v.type != Json::kObject) return err("__metadata__: expected an object of strings");
-      for (const auto& [k, mv] : v.members) {
-        if (mv.type != Json::kString) return err("__metadata__." + k + ": expected a string value");
-        if (!file.metadata.emplace(k, mv.str).second) return err("__metadata__: duplicate key \"" + k + "\"");
+      if (!v.is_object()) return err("__metadata__: expected an object of strings");
+      for (const auto& [k, mv] : v.items()) {
+        if (!mv.is_string()) return err("__metadata__." + k + ": expected a string value");
+        file.metadata.emplace(k, mv.get<std::string>());
       }
       continue;
     }
     const std::string where = "tensor " + name + ": ";
-    if (v.type != Json::kObject) return err(where + "expected an object");
-    const Json *dtype = nullptr, *shape = nullptr, *offsets = nullptr;
-    for (const auto& [k, f] : v.members) {
-      const Json** slot = k == "dtype" ? &dtype : k == "shape" ? &shape : k == "data_offsets" ? &offsets : nullptr;
-      if (slot == nullptr) return err(where + "unknown field \"" + k + "\"");
-      if (*slot != nullptr) return err(where + "duplicate field \"" + k + "\"");
-      *slot = &f;
+    if (!v.is_object()) return err(where + "expected an object");
+    for (const auto& [k, f] : v.items()) {
+      if (k != "dtype" && k != "shape" && k != "data_offsets") return err(where + "unknown field \"" + k + "\"");
     }
-    if (dtype == nullptr || shape == nullptr || offsets == nullptr) {
+    const auto dtype = v.find("dtype"), shape = v.find("shape"), offsets = v.find("data_offsets");
+    if (dtype == v.end() || shape == v.end() || offsets == v.end()) {
       return err(where + "missing field \"" +
-                 std::string(dtype == nullptr   ? "dtype"
-                             : shape == nullptr ? "shape"
+                 std::string(dtype == v.end()   ? "dtype"
+                             : shape == v.end() ? "shape"
                                                 : "data_offsets") +
                  "\"");
     }
     StTensor t;
     t.name = name;
     const DtypeInfo* info = nullptr;
-    if (dtype->type == Json::kString) {
+    if (dtype->is_string()) {
       for (const DtypeInfo& i : kDtypes)
-        if (i.name == dtype->str) info = &i;
+        if (i.name == dtype->get_ref<const std::string&>()) info = &i;
     }
-    if (info == nullptr)
-      return err(where + "dtype: unknown dtype " + (dtype->type == Json::kString ? dtype->str : "(not a string)"));
+    if (info == nullptr) {
+      return err(where + "dtype: unknown dtype " +
+                 (dtype->is_string() ? dtype->get<std::string>() : "(not a string: " + dtype->dump() + ")"));
+    }
     t.dtype = info->dtype;
-    if (shape->type != Json::kArray) return err(where + "shape: expected an array of non-negative integers");
+    if (!shape->is_array()) return err(where + "shape: expected an array of non-negative integers");
     // bytes = prod(shape) * size without overflow: a product past the data size is "huge" (a zero dim still wins).
     constexpr std::uint64_t kHuge = std::numeric_limits<std::uint64_t>::max();
     std::uint64_t elems = 1;
     bool zero = false, huge = false;
-    for (const Json& d : shape->items) {
+    for (const Json& d : *shape) {
       std::int64_t dim = 0;
-      if (!ParseCount(d, dim)) return err(where + "shape: expected non-negative integers, found " + d.str);
+      if (!ParseCount(d, dim)) return err(where + "shape: expected non-negative integers, found " + d.dump());
       t.shape.push_back(dim);
       const auto u = static_cast<std::uint64_t>(dim);
       if (u == 0) {
@@ -256,8 +310,8 @@ Result<SafetensorsFile> ParseSafetensors(std::string_view bytes, std::string_vie
     }
     const std::uint64_t bytes_needed = zero ? 0 : huge ? kHuge : elems * info->size;
     std::int64_t b = 0, e = 0;
-    if (offsets->type != Json::kArray || offsets->items.size() != 2 || !ParseCount(offsets->items[0], b) ||
-        !ParseCount(offsets->items[1], e) || e < b) {
+    if (!offsets->is_array() || offsets->size() != 2 || !ParseCount((*offsets)[0], b) ||
+        !ParseCount((*offsets)[1], e) || e < b) {
       return err(where + "data_offsets: expected [begin, end] with 0 <= begin <= end");
     }
     if (static_cast<std::uint64_t>(e) > data.size()) {

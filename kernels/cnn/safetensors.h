@@ -10,8 +10,8 @@
 // so every tensor starts at a multiple of its element size (what mmap-based readers such as safetensors.torch
 // want). The reader checks everything above and names the file and the tensor or field in every error.
 //
-// The header is parsed by the small JSON reader of header_json.h: kernels/ builds without nlohmann_json (the
-// aarch64 cross build does not look for it), and the header grammar is tiny.
+// The header is read and written with nlohmann_json (header-only, so the aarch64 cross build has it too); the
+// reader adds what a DOM parse does not check: no key twice in one object, nesting at most 32 deep.
 #pragma once
 
 #include <cstddef>

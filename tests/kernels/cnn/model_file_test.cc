@@ -97,7 +97,7 @@ TEST(Safetensors, RejectsMalformedContainers) {
               {"bad.st", "bad JSON header"});
   ExpectError(
       ParseSafetensors(Container(R"({"t":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}} x)", 8), "bad.st").status(),
-      {"bad.st", "trailing characters"});
+      {"bad.st", "bad JSON header", "expected end of input"});  // trailing characters
   ExpectError(
       ParseSafetensors(Container(R"({"t":{"dtype":"F32","shape":[2],"data_offsets":[0,16]}})", 8), "bad.st").status(),
       {"bad.st", "tensor t", "run past the data buffer"});
@@ -138,6 +138,74 @@ TEST(Safetensors, RejectsMalformedContainers) {
   const float v = 1.0f;
   dup.tensors = {MakeF32Tensor("x", {1}, &v), MakeF32Tensor("x", {1}, &v)};
   ExpectError(SerializeSafetensors(dup).status(), {"duplicate tensor x"});
+}
+
+// The exact bytes of a small file, worked out by hand from the layout in safetensors.h: the header is compact JSON
+// with the metadata first, each tensor's fields in the order dtype, shape, data_offsets, then spaces up to a
+// multiple of 8; the data is laid out by decreasing element size, ties in the given order: a (F32), c (I32), b (I8).
+TEST(Safetensors, WritesTheExactHeaderBytes) {
+  SafetensorsFile f;
+  const float a[2] = {1.0f, -2.0f};
+  const std::int8_t b[3] = {1, 2, 3};
+  const std::int32_t c[1] = {7};
+  f.tensors = {MakeI8Tensor("b", {3}, b), MakeF32Tensor("a", {2}, a), MakeI32Tensor("c", {}, c)};
+  f.metadata = {{"version", "1"}, {"format", "x \"q\""}};
+  const std::string bytes = SerializeSafetensors(f).value();
+  const std::string json = R"({"__metadata__":{"format":"x \"q\"","version":"1"},)"
+                           R"("b":{"dtype":"I8","shape":[3],"data_offsets":[12,15]},)"
+                           R"("a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},)"
+                           R"("c":{"dtype":"I32","shape":[],"data_offsets":[8,12]}})";
+  const std::string header = json + std::string((8 - json.size() % 8) % 8, ' ');
+  ASSERT_EQ(bytes.size(), 8 + header.size() + 15);
+  EXPECT_EQ(bytes.substr(0, 8), Container(header, 0).substr(0, 8));  // the little-endian length
+  EXPECT_EQ(bytes.substr(8, header.size()), header);
+  std::int32_t c_back = 0;
+  float a_back[2] = {};
+  std::memcpy(a_back, bytes.data() + 8 + header.size(), 8);
+  std::memcpy(&c_back, bytes.data() + 8 + header.size() + 8, 4);
+  EXPECT_EQ(c_back, 7);
+  EXPECT_EQ(a_back[1], -2.0f);
+  EXPECT_EQ(bytes.substr(8 + header.size() + 12), std::string("\x01\x02\x03"));
+
+  // A name that is not UTF-8 cannot be written as JSON text.
+  SafetensorsFile latin1;
+  latin1.tensors = {MakeF32Tensor("caf\xe9", {1}, a)};
+  ExpectError(SerializeSafetensors(latin1).status(), {"UTF-8"});
+}
+
+// What a JSON DOM would accept silently, the reader rejects, naming the tensor or key.
+TEST(Safetensors, RejectsDuplicateKeysNonCountsAndDeepNesting) {
+  const std::string t = R"("t":{"dtype":"F32","shape":[2],"data_offsets":[0,8]})";
+  ExpectError(ParseSafetensors(Container(R"({"t":{"dtype":"F32","dtype":"F32","shape":[2],"data_offsets":[0,8]}})", 8),
+                               "bad.st")
+                  .status(),
+              {"bad.st", "tensor t: duplicate field \"dtype\""});
+  ExpectError(ParseSafetensors(Container(R"({"__metadata__":{"k":"a","k":"b"},)" + t + "}", 8), "bad.st").status(),
+              {"bad.st", "__metadata__: duplicate key \"k\""});
+  ExpectError(
+      ParseSafetensors(Container(R"({"t":{"dtype":"F32","shape":[2],"data_offsets":[0,8],"x":1}})", 8), "bad.st")
+          .status(),
+      {"bad.st", "tensor t: unknown field \"x\""});
+  // Counts are non-negative integers written as such: not -0, 2.0, 2e0, or past int64.
+  for (const char* dim : {"-0", "2.0", "2e0", "\"2\"", "9223372036854775808"}) {
+    ExpectError(ParseSafetensors(
+                    Container(std::string(R"({"t":{"dtype":"F32","shape":[)") + dim + R"(],"data_offsets":[0,8]}})", 8),
+                    "bad.st")
+                    .status(),
+                {"bad.st", "tensor t: shape: expected non-negative integers"});
+  }
+  ExpectError(
+      ParseSafetensors(Container(R"({"t":{"dtype":"F32","shape":[2],"data_offsets":[0,8.0]}})", 8), "bad.st").status(),
+      {"bad.st", "tensor t: data_offsets"});
+  // 33 nested arrays: past the limit of 32, refused before anything recursive sees them.
+  const std::string deep =
+      R"({"t":{"dtype":"F32","shape":)" + std::string(33, '[') + std::string(33, ']') + R"(,"data_offsets":[0,8]}})";
+  ExpectError(ParseSafetensors(Container(deep, 8), "bad.st").status(), {"bad.st", "nested deeper than 32"});
+  const std::string ok =
+      R"({"t":{"dtype":"F32","shape":)" + std::string(30, '[') + std::string(30, ']') + R"(,"data_offsets":[0,8]}})";
+  ExpectError(ParseSafetensors(Container(ok, 8), "bad.st").status(), {"bad.st", "shape: expected non-negative"});
+  // Not UTF-8 inside a string.
+  ExpectError(ParseSafetensors(Container("{\"caf\xe9\":{}}", 0), "bad.st").status(), {"bad.st", "bad JSON header"});
 }
 
 // Deterministic byte flips and truncations of a valid file: every outcome is a parse or an error naming the file
