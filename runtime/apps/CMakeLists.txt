@@ -9,8 +9,9 @@ add_library(attslam_cli STATIC
   cmd_ba.cc
   cmd_run.cc
   cmd_model.cc
+  cmd_model_score.cc
 )
-target_link_libraries(attslam_cli PUBLIC attslam::runtime PRIVATE nlohmann_json::nlohmann_json attslam_warnings)
+target_link_libraries(attslam_cli PUBLIC attslam::runtime CLI11::CLI11 PRIVATE nlohmann_json::nlohmann_json attslam_warnings)
 target_compile_definitions(attslam_cli PRIVATE
   ATTSLAM_VERSION="${PROJECT_VERSION}" ATTSLAM_BUILD_TYPE="$<IF:$<CONFIG:>,unknown,$<CONFIG>>")
 

@@ -2,141 +2,93 @@
 
 #include <unistd.h>
 
+#include <charconv>
 #include <chrono>
-#include <cstdlib>
-#include <sstream>
+#include <memory>
 
 namespace attslam::cli {
 namespace {
-
-const OptionSpec* FindOption(const CommandSpec& spec, std::string_view name) {
-  for (const OptionSpec& o : spec.options) {
-    if (o.name == name) return &o;
-  }
-  return nullptr;
-}
 
 long long NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
+// The help of one subcommand: "usage: ...", the summary, the description, then CLI11's option list with each
+// option's value name and "(default X)" after its description, as the hand-written help had it.
+class HelpFormatter final : public CLI::Formatter {
+ public:
+  explicit HelpFormatter(CommandText text) : text_(std::move(text)) {}
+
+  std::string make_help(const CLI::App* app, std::string, CLI::AppFormatMode mode) const override {
+    std::string out = "usage: " + text_.usage + "\n\n" + text_.summary + "\n";
+    if (!text_.description.empty()) out += "\n" + text_.description + "\n";
+    return out + make_positionals(app) + make_groups(app, mode) + "\n";
+  }
+  std::string make_option_opts(const CLI::Option* opt) const override {
+    // A flag takes no value; a positional is named by itself.
+    return opt->get_type_size() == 0 || opt->get_type_name().empty() ? std::string() : " " + opt->get_type_name();
+  }
+  std::string make_option_desc(const CLI::Option* opt) const override {
+    const std::string& d = opt->get_default_str();
+    return opt->get_description() + (d.empty() ? "" : " (default " + d + ")");
+  }
+
+ private:
+  CommandText text_;
+};
+
 }  // namespace
 
-Result<ArgList> ArgList::Parse(const CommandSpec& spec, const std::vector<std::string>& argv) {
-  ArgList args;
-  args.spec_ = &spec;
-  bool only_positionals = false;
-  for (std::size_t i = 0; i < argv.size(); ++i) {
-    const std::string& a = argv[i];
-    if (only_positionals || a.size() < 2 || a[0] != '-' || a == "-") {
-      args.positionals_.push_back(a);
-      continue;
-    }
-    if (a == "--") {
-      only_positionals = true;
-      continue;
-    }
-    if (a == "-h" || a == "--help") {
-      args.help_ = true;
-      continue;
-    }
-    if (a.rfind("--", 0) != 0) {
-      return Status::InvalidArgument("unknown option '" + a + "' (options are spelled --name; see --help)");
-    }
-    std::string name = a.substr(2);
-    std::optional<std::string> inline_value;
-    if (const auto eq = name.find('='); eq != std::string::npos) {
-      inline_value = name.substr(eq + 1);
-      name = name.substr(0, eq);
-    }
-    const OptionSpec* opt = FindOption(spec, name);
-    if (opt == nullptr) return Status::InvalidArgument("unknown option '--" + name + "' (see --help)");
-    if (opt->value_name.empty()) {
-      if (inline_value) return Status::InvalidArgument("option '--" + name + "' takes no value");
-      args.values_[name] = "1";
-      continue;
-    }
-    if (inline_value) {
-      args.values_[name] = *inline_value;
-    } else if (i + 1 < argv.size()) {
-      args.values_[name] = argv[++i];
-    } else {
-      return Status::InvalidArgument("option '--" + name + "' needs a value " + opt->value_name);
-    }
-  }
-  if (args.help_) return args;
-  const int n = static_cast<int>(args.positionals_.size());
-  if (n < spec.min_positionals || n > spec.max_positionals) {
-    std::string expected = spec.min_positionals == spec.max_positionals
-                               ? std::to_string(spec.min_positionals)
-                               : std::to_string(spec.min_positionals) + " to " + std::to_string(spec.max_positionals);
-    std::string message = "expected " + expected + " positional argument(s), got " + std::to_string(n);
-    if (n > spec.max_positionals) message += " (first unexpected: '" + args.positionals_[spec.max_positionals] + "')";
-    return Status::InvalidArgument(message + "; usage: " + spec.usage);
-  }
-  return args;
+void SetUpCommand(CLI::App& app, const CommandText& text) {
+  app.name("attslam " + text.name);
+  app.option_defaults()->group("options")->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  app.set_help_flag("-h,--help", "print this help");
+  app.formatter(std::make_shared<HelpFormatter>(text));
+  app.get_formatter()->column_width(28);
+  app.get_formatter()->label("Positionals", "arguments");
 }
 
-bool ArgList::Has(std::string_view name) const { return values_.find(name) != values_.end(); }
-
-std::optional<std::string> ArgList::Get(std::string_view name) const {
-  if (auto it = values_.find(name); it != values_.end()) return it->second;
-  if (spec_ != nullptr) {
-    if (const OptionSpec* o = FindOption(*spec_, name); o != nullptr && !o->default_value.empty()) {
-      return o->default_value;
-    }
+std::optional<int> ParseCommandLine(CLI::App& app, const CommandText& text, const std::vector<std::string>& argv) {
+  try {
+    app.parse(std::vector<std::string>(argv.rbegin(), argv.rend()));  // CLI11 takes the words last first
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(app.help().c_str(), stdout);
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    PrintError(text.name, Status::InvalidArgument(std::string(e.what()) + " (see attslam " + text.name + " --help)"));
+    return kExitUsage;
   }
   return std::nullopt;
 }
 
-std::string ArgList::GetOr(std::string_view name, std::string_view fallback) const {
-  std::optional<std::string> v = Get(name);
-  return v ? *v : std::string(fallback);
+CLI::Validator ExpectNumber() {
+  return CLI::Validator(
+      [](std::string& value) {
+        std::string copy = value;
+        return CLI::Number(copy).empty() ? std::string() : "expected a number, got '" + value + "'";
+      },
+      "");
 }
 
-Result<double> ArgList::GetDouble(std::string_view name, double fallback) const {
-  std::optional<std::string> v = Get(name);
-  if (!v) return fallback;
-  char* end = nullptr;
-  const double d = std::strtod(v->c_str(), &end);
-  if (v->empty() || end != v->c_str() + v->size()) {
-    return Status::InvalidArgument("--" + std::string(name) + ": expected a number, got '" + *v + "'");
-  }
-  return d;
-}
-
-Result<long long> ArgList::GetInt(std::string_view name, long long fallback) const {
-  std::optional<std::string> v = Get(name);
-  if (!v) return fallback;
-  char* end = nullptr;
-  const long long x = std::strtoll(v->c_str(), &end, 10);
-  if (v->empty() || end != v->c_str() + v->size()) {
-    return Status::InvalidArgument("--" + std::string(name) + ": expected an integer, got '" + *v + "'");
-  }
-  return x;
-}
-
-std::string FormatHelp(const CommandSpec& spec) {
-  std::ostringstream os;
-  os << "usage: " << spec.usage << "\n\n" << spec.summary << "\n";
-  if (!spec.description.empty()) os << "\n" << spec.description << "\n";
-  os << "\noptions:\n";
-  std::size_t width = 10;
-  for (const OptionSpec& o : spec.options) {
-    width = std::max(width, o.name.size() + (o.value_name.empty() ? 0 : o.value_name.size() + 1));
-  }
-  auto line = [&](const std::string& left, const std::string& help) {
-    os << "  --" << left << std::string(width + 2 - left.size(), ' ') << help << "\n";
-  };
-  for (const OptionSpec& o : spec.options) {
-    std::string left = o.name + (o.value_name.empty() ? "" : " " + o.value_name);
-    std::string help = o.help;
-    if (!o.default_value.empty()) help += " (default " + o.default_value + ")";
-    line(left, help);
-  }
-  line("help", "print this help");
-  return os.str();
+CLI::Validator ExpectInteger() {
+  return CLI::Validator(
+      [](std::string& value) {
+        // Decimal digits without a leading zero, so that CLI11's base-detecting conversion reads them as decimal;
+        // from_chars rejects what overflows 64 bits (CLI11's strtoll would clamp it to the largest value).
+        std::string_view digits = value;
+        const bool plus = !digits.empty() && digits.front() == '+';
+        if (plus) digits.remove_prefix(1);
+        const std::string_view magnitude =
+            !plus && !digits.empty() && digits.front() == '-' ? digits.substr(1) : digits;
+        long long parsed = 0;
+        const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), parsed);
+        const bool decimal = !magnitude.empty() && magnitude.front() >= '0' && magnitude.front() <= '9' &&
+                             (magnitude.size() == 1 || magnitude.front() != '0') && error == std::errc() &&
+                             end == digits.data() + digits.size();
+        return decimal ? std::string() : "expected an integer, got '" + value + "'";
+      },
+      "");
 }
 
 void PrintError(std::string_view command, const Status& status) {

@@ -1,17 +1,21 @@
 // The `attslam` command line: one binary, subcommands, `--help` on each, human output by default and `--json`
 // for scripts, and a TTY-aware progress bar on stderr.
 //
-// A subcommand is a function `int Run(const ArgList&)` registered in main.cc with its name, one-line summary
-// and usage text. It returns the process exit code: 0 on success, kExitUsage for a bad command line,
-// kExitFailure for bad input or a failed job. Errors are printed by PrintError() as "attslam NAME: message".
+// Options are parsed by CLI11 (Debian's libcli11-dev). A subcommand is a function
+// `int RunName(const std::vector<std::string>& argv)` (argv: the words after its name), listed in main.cc with its
+// CommandText. It binds its options to a plain struct on a CLI::App set up by SetUpCommand, calls
+// ParseCommandLine, then checks the values and runs. It returns the process exit code: 0 on success, kExitUsage for
+// a bad command line (unknown option, missing or malformed value, value out of range; the message names the
+// option), kExitFailure for bad input or a failed job. Errors are printed by PrintError() as "attslam NAME: message".
 #pragma once
 
 #include <cstdio>
-#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "kernels/common/status.h"
 
@@ -21,48 +25,30 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;  // bad input, a failed job
 inline constexpr int kExitUsage = 2;    // a bad command line
 
-// The declared options of a subcommand: what --help prints and what the parser accepts.
-struct OptionSpec {
-  std::string name;         // without dashes: "max-dt"
-  std::string value_name;   // "S"; empty for a flag without value (--json)
-  std::string help;         // one line
-  std::string default_value;  // shown in --help; empty when there is none
+// What `attslam --help` and `attslam NAME --help` say about a subcommand.
+struct CommandText {
+  std::string name;         // "eval"
+  std::string summary;      // one line, for `attslam --help`
+  std::string usage;        // "attslam eval --gt FILE --est FILE [options]"
+  std::string description;  // a paragraph for `attslam eval --help`
 };
 
-struct CommandSpec {
-  std::string name;                      // "eval"
-  std::string summary;                   // one line, for `attslam --help`
-  std::string usage;                     // "attslam eval --gt FILE --est FILE [options]"
-  std::string description;               // a paragraph for `attslam eval --help`
-  std::vector<OptionSpec> options;       // --help is added automatically
-  int min_positionals = 0;
-  int max_positionals = 0;
-};
+// Prepares `app` for the options of one subcommand: -h/--help ("print this help"), the help layout (usage, summary,
+// description, then every option with its value name, description and "(default X)" when it has one), and the
+// rules of the command line: a repeated option keeps its last value, and words that are neither a declared option
+// nor a declared positional are an error.
+void SetUpCommand(CLI::App& app, const CommandText& text);
 
-// Parsed arguments of one subcommand: --name value, --name=value, --flag, and positionals.
-class ArgList {
- public:
-  // Rejects unknown options, missing values and the wrong number of positionals, naming the option.
-  static Result<ArgList> Parse(const CommandSpec& spec, const std::vector<std::string>& argv);
+// Parses `argv` into the options declared on `app`. nullopt: parsed, run the command. Otherwise the exit code to
+// return at once: kExitOk when --help printed the help to stdout, kExitUsage after printing what is wrong as
+// "attslam NAME: invalid argument: --max-dt: expected a number, got 'fast'".
+std::optional<int> ParseCommandLine(CLI::App& app, const CommandText& text, const std::vector<std::string>& argv);
 
-  bool help() const { return help_; }
-  bool Has(std::string_view name) const;
-  // The value given, else the spec's default, else nullopt.
-  std::optional<std::string> Get(std::string_view name) const;
-  std::string GetOr(std::string_view name, std::string_view fallback) const;
-  // Typed accessors: a value that does not parse is an error naming the option ("--max-dt: expected a number").
-  Result<double> GetDouble(std::string_view name, double fallback) const;
-  Result<long long> GetInt(std::string_view name, long long fallback) const;
-  const std::vector<std::string>& positionals() const { return positionals_; }
-
- private:
-  const CommandSpec* spec_ = nullptr;
-  std::map<std::string, std::string, std::less<>> values_;
-  std::vector<std::string> positionals_;
-  bool help_ = false;
-};
-
-std::string FormatHelp(const CommandSpec& spec);
+// Checks for numeric option values, so a malformed value is reported as "--NAME: expected ..., got 'x'" (CLI11
+// prefixes the option's name) before CLI11 converts it. ExpectInteger accepts decimal integers only: CLI11 reads
+// integers with base detection (strtoll base 0), so "010" would silently be 8 and "0x10" 16.
+CLI::Validator ExpectNumber();
+CLI::Validator ExpectInteger();
 
 // "attslam eval: parse error: gt.txt:3: expected 8 columns, found 7"
 void PrintError(std::string_view command, const Status& status);

@@ -24,28 +24,59 @@ struct BaRequest {
   bool log = false;
 };
 
-Result<BaRequest> ParseRequest(const ArgList& args) {
+// The command line as given; ParseRequest checks it and turns it into a BaRequest.
+struct BaArgs {
+  std::string path;
+  long long threads = 1;
+  long long max_iterations = 50;
+  double huber = 0.0;
+  std::string linear = "auto";
+  std::string output;
+  bool log = false;
+  bool json = false;
+};
+
+void AddOptions(CLI::App& app, BaArgs& a) {
+  app.add_option("PROBLEM", a.path, "BAL problem file (problem-*.txt)")->type_name("")->required();
+  app.add_option("--threads", a.threads, "worker threads")
+      ->type_name("N")
+      ->check(ExpectInteger())
+      ->capture_default_str();
+  app.add_option("--max-iterations", a.max_iterations, "maximum LM iterations (trial steps)")
+      ->type_name("K")
+      ->check(ExpectInteger())
+      ->capture_default_str();
+  app.add_option("--huber", a.huber, "Huber threshold on the residual norm; 0: no robust kernel")
+      ->type_name("DELTA")
+      ->check(ExpectNumber())
+      ->capture_default_str();
+  app.add_option("--linear", a.linear, "reduced camera system solver: auto, dense or cholmod")
+      ->type_name("TYPE")
+      ->capture_default_str();
+  app.add_option("--output", a.output, "write the optimised problem in BAL format")->type_name("FILE");
+  app.add_flag("--log", a.log, "print every iteration");
+  app.add_flag("--json", a.json, "print JSON");
+}
+
+Result<BaRequest> ParseRequest(const BaArgs& a) {
   BaRequest r;
-  r.path = args.positionals().at(0);
-  ATTSLAM_ASSIGN_OR_RETURN(const long long threads, args.GetInt("threads", 1));
-  ATTSLAM_ASSIGN_OR_RETURN(const long long iterations, args.GetInt("max-iterations", 50));
-  ATTSLAM_ASSIGN_OR_RETURN(r.options.huber_delta, args.GetDouble("huber", 0.0));
-  if (threads < 1 || threads > 256)
-    return Status::InvalidArgument("--threads: expected 1 .. 256, got " + std::to_string(threads));
-  if (iterations < 0 || iterations > 1'000'000) {
-    return Status::InvalidArgument("--max-iterations: expected 0 .. 1000000, got " + std::to_string(iterations));
+  r.path = a.path;
+  r.options.huber_delta = a.huber;
+  if (a.threads < 1 || a.threads > 256)
+    return Status::InvalidArgument("--threads: expected 1 .. 256, got " + std::to_string(a.threads));
+  if (a.max_iterations < 0 || a.max_iterations > 1'000'000) {
+    return Status::InvalidArgument("--max-iterations: expected 0 .. 1000000, got " + std::to_string(a.max_iterations));
   }
   if (r.options.huber_delta < 0.0) return Status::InvalidArgument("--huber: expected a threshold >= 0 (0: none)");
-  r.options.num_threads = static_cast<int>(threads);
-  r.options.max_iterations = static_cast<int>(iterations);
-  Result<ba::LinearSolverType> linear = ba::ParseLinearSolverType(args.GetOr("linear", "auto"));
-  if (!linear.ok())
-    return Status::InvalidArgument("--linear: expected auto, dense or cholmod, got '" + args.GetOr("linear", "") + "'");
+  r.options.num_threads = static_cast<int>(a.threads);
+  r.options.max_iterations = static_cast<int>(a.max_iterations);
+  Result<ba::LinearSolverType> linear = ba::ParseLinearSolverType(a.linear);
+  if (!linear.ok()) return Status::InvalidArgument("--linear: expected auto, dense or cholmod, got '" + a.linear + "'");
   r.options.linear_solver = *linear;
-  r.json = args.Has("json");
-  r.log = args.Has("log");
+  r.json = a.json;
+  r.log = a.log;
   r.options.log_iterations = r.log;
-  r.output = args.GetOr("output", "");
+  r.output = a.output;
   ATTSLAM_RETURN_IF_ERROR(r.options.Validate());
   return r;
 }
@@ -118,31 +149,28 @@ void PrintHuman(const BaRequest& r, const ba::Problem& p, const ba::SolverSummar
 
 }  // namespace
 
-CommandSpec BaCommandSpec() {
-  CommandSpec s;
-  s.name = "ba";
-  s.summary = "solve a BAL bundle-adjustment problem (Schur-complement Levenberg-Marquardt)";
-  s.usage =
+CommandText BaCommandText() {
+  CommandText t;
+  t.name = "ba";
+  t.summary = "solve a BAL bundle-adjustment problem (Schur-complement Levenberg-Marquardt)";
+  t.usage =
       "attslam ba PROBLEM.txt [--threads N] [--max-iterations K] [--huber DELTA] [--linear auto|dense|cholmod] "
       "[--json]";
-  s.description =
+  t.description =
       "Reads a Bundle Adjustment in the Large problem (angle-axis, translation, f, k1, k2 per camera; the camera "
       "looks down -z) and minimises 0.5 sum |r|^2 over all cameras and points with Levenberg-Marquardt, the points "
       "eliminated by the Schur complement. Tolerances are Ceres's defaults (function 1e-6, gradient 1e-10, "
       "parameter 1e-8). Exit code 1 when the solve ends in a numerical failure.";
-  s.options = {{"threads", "N", "worker threads", "1"},
-               {"max-iterations", "K", "maximum LM iterations (trial steps)", "50"},
-               {"huber", "DELTA", "Huber threshold on the residual norm; 0: no robust kernel", "0"},
-               {"linear", "TYPE", "reduced camera system solver: auto, dense or cholmod", "auto"},
-               {"output", "FILE", "write the optimised problem in BAL format", ""},
-               {"log", "", "print every iteration", ""},
-               {"json", "", "print JSON", ""}};
-  s.min_positionals = 1;
-  s.max_positionals = 1;
-  return s;
+  return t;
 }
 
-int RunBa(const ArgList& args) {
+int RunBa(const std::vector<std::string>& argv) {
+  const CommandText text = BaCommandText();
+  CLI::App app;
+  SetUpCommand(app, text);
+  BaArgs args;
+  AddOptions(app, args);
+  if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
   Result<BaRequest> request = ParseRequest(args);
   if (!request.ok()) {
     PrintError("ba", request.status());

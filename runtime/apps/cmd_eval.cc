@@ -42,6 +42,42 @@ std::string_view FormatName(Format f) {
   return "?";
 }
 
+// The command line as given; ParseRequest checks it and turns it into an EvalRequest.
+struct EvalArgs {
+  std::string gt, est;
+  std::string format = "tum";
+  std::string align = "sim3";
+  std::optional<std::string> pairing;  // by the format when absent
+  double max_dt_s = eval::kDefaultMaxDtS;
+  std::optional<fs::path> gt_to_camera;
+  double delta = 1.0;
+  std::string delta_unit = "frames";
+  bool json = false;
+};
+
+void AddOptions(CLI::App& app, EvalArgs& a) {
+  app.add_option("--gt", a.gt, "ground-truth trajectory")->type_name("FILE");
+  app.add_option("--est", a.est, "estimated trajectory")->type_name("FILE");
+  app.add_option("--format", a.format, "tum | kitti | euroc")->type_name("F")->capture_default_str();
+  app.add_option("--align", a.align, "none | se3 | sim3")->type_name("A")->capture_default_str();
+  app.add_option("--pairing", a.pairing, "time | index (default: index for kitti, time otherwise)")->type_name("P");
+  app.add_option("--max-dt", a.max_dt_s, "largest |t_est - t_gt| paired by time, seconds")
+      ->type_name("S")
+      ->check(ExpectNumber())
+      ->capture_default_str();
+  app.add_option("--gt-to-camera", a.gt_to_camera,
+                 "convert body ground truth to the camera of this EuRoC sensor.yaml (T_BS)")
+      ->type_name("YAML");
+  app.add_option("--delta", a.delta, "RPE step, in --delta-unit")
+      ->type_name("N")
+      ->check(ExpectNumber())
+      ->capture_default_str();
+  app.add_option("--delta-unit", a.delta_unit, "frames | m (path length along the ground truth)")
+      ->type_name("U")
+      ->capture_default_str();
+  app.add_flag("--json", a.json, "print one JSON object instead of the table");
+}
+
 struct EvalRequest {
   fs::path gt_path, est_path;
   Format format = Format::kTum;
@@ -58,30 +94,27 @@ Status AsOption(const Status& st) {
 }
 
 // Everything that is wrong with the command line itself (exit code kExitUsage).
-Result<EvalRequest> ParseRequest(const ArgList& args) {
+Result<EvalRequest> ParseRequest(const EvalArgs& a) {
   EvalRequest r;
-  const std::optional<std::string> gt = args.Get("gt");
-  const std::optional<std::string> est = args.Get("est");
-  if (!gt || gt->empty()) return Status::InvalidArgument("--gt FILE is required");
-  if (!est || est->empty()) return Status::InvalidArgument("--est FILE is required");
-  r.gt_path = *gt;
-  r.est_path = *est;
-  ATTSLAM_ASSIGN_OR_RETURN(r.format, ParseFormat(args.GetOr("format", "tum")));
-  if (auto yaml = args.Get("gt-to-camera")) r.gt_to_camera = fs::path(*yaml);
-  r.json = args.Has("json");
+  if (a.gt.empty()) return Status::InvalidArgument("--gt FILE is required");
+  if (a.est.empty()) return Status::InvalidArgument("--est FILE is required");
+  r.gt_path = a.gt;
+  r.est_path = a.est;
+  ATTSLAM_ASSIGN_OR_RETURN(r.format, ParseFormat(a.format));
+  r.gt_to_camera = a.gt_to_camera;
+  r.json = a.json;
 
   eval::EvalOptions& o = r.options;
-  Result<eval::Alignment> align = eval::ParseAlignment(args.GetOr("align", "sim3"));
+  Result<eval::Alignment> align = eval::ParseAlignment(a.align);
   if (!align.ok()) return AsOption(align.status());
   o.alignment = *align;
   // KITTI pose files carry no stamps: pair them line by line unless told otherwise.
-  Result<eval::Pairing> pairing =
-      eval::ParsePairing(args.GetOr("pairing", r.format == Format::kKitti ? "index" : "time"));
+  Result<eval::Pairing> pairing = eval::ParsePairing(a.pairing.value_or(r.format == Format::kKitti ? "index" : "time"));
   if (!pairing.ok()) return AsOption(pairing.status());
   o.pairing = *pairing;
-  ATTSLAM_ASSIGN_OR_RETURN(o.max_dt_s, args.GetDouble("max-dt", eval::kDefaultMaxDtS));
-  ATTSLAM_ASSIGN_OR_RETURN(o.rpe.delta, args.GetDouble("delta", 1.0));
-  Result<eval::DeltaUnit> unit = eval::ParseDeltaUnit(args.GetOr("delta-unit", "frames"));
+  o.max_dt_s = a.max_dt_s;
+  o.rpe.delta = a.delta;
+  Result<eval::DeltaUnit> unit = eval::ParseDeltaUnit(a.delta_unit);
   if (!unit.ok()) return AsOption(unit.status());
   o.rpe.unit = *unit;
   if (Status st = o.Validate(); !st.ok()) return AsOption(st);
@@ -216,12 +249,12 @@ void PrintHuman(const EvalRequest& r, const Trajectory& gt, const Trajectory& es
 
 }  // namespace
 
-CommandSpec EvalCommandSpec() {
-  CommandSpec s;
-  s.name = "eval";
-  s.summary = "evaluate a trajectory against ground truth: ATE, RPE, SE(3) log RMSE";
-  s.usage = "attslam eval --gt FILE --est FILE [options]";
-  s.description =
+CommandText EvalCommandText() {
+  CommandText t;
+  t.name = "eval";
+  t.summary = "evaluate a trajectory against ground truth: ATE, RPE, SE(3) log RMSE";
+  t.usage = "attslam eval --gt FILE --est FILE [options]";
+  t.description =
       "Pairs the estimate's poses with the ground truth's (by time: nearest within --max-dt, one-to-one; or by\n"
       "line index, the default for KITTI), aligns the estimate's positions onto the ground truth (Umeyama:\n"
       "se3 = rotation + translation, sim3 = with scale, for monocular runs) and reports the absolute trajectory\n"
@@ -230,22 +263,16 @@ CommandSpec EvalCommandSpec() {
       "Formats: tum (both files TUM), kitti (both KITTI 3x4 pose files), euroc (ground truth an EuRoC\n"
       "state_groundtruth_estimate0/data.csv or its sequence folder, estimate TUM). --gt-to-camera moves a\n"
       "body-frame ground truth to the camera with the T_BS of a EuRoC sensor.yaml: T_w_c = T_w_b * T_b_c.";
-  s.options = {
-      {"gt", "FILE", "ground-truth trajectory", ""},
-      {"est", "FILE", "estimated trajectory", ""},
-      {"format", "F", "tum | kitti | euroc", "tum"},
-      {"align", "A", "none | se3 | sim3", "sim3"},
-      {"pairing", "P", "time | index (default: index for kitti, time otherwise)", ""},
-      {"max-dt", "S", "largest |t_est - t_gt| paired by time, seconds", "0.01"},
-      {"gt-to-camera", "YAML", "convert body ground truth to the camera of this EuRoC sensor.yaml (T_BS)", ""},
-      {"delta", "N", "RPE step, in --delta-unit", "1"},
-      {"delta-unit", "U", "frames | m (path length along the ground truth)", "frames"},
-      {"json", "", "print one JSON object instead of the table", ""},
-  };
-  return s;
+  return t;
 }
 
-int RunEval(const ArgList& args) {
+int RunEval(const std::vector<std::string>& argv) {
+  const CommandText text = EvalCommandText();
+  CLI::App app;
+  SetUpCommand(app, text);
+  EvalArgs args;
+  AddOptions(app, args);
+  if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
   Result<EvalRequest> req = ParseRequest(args);
   if (!req.ok()) {
     PrintError("eval", req.status());

@@ -10,23 +10,26 @@
 
 namespace attslam::cli {
 
-CommandSpec InfoCommandSpec() {
-  CommandSpec s;
-  s.name = "info";
-  s.summary = "print the build, the CPU features and the kernel ISA this machine uses";
-  s.usage = "attslam info [--json]";
-  s.options = {{"json", "", "print JSON", ""}};
-  return s;
+CommandText InfoCommandText() {
+  return {"info", "print the build, the CPU features and the kernel ISA this machine uses", "attslam info [--json]",
+          ""};
 }
 
-int RunInfo(const ArgList& args) {
+int RunInfo(const std::vector<std::string>& argv) {
+  const CommandText text = InfoCommandText();
+  CLI::App app;
+  SetUpCommand(app, text);
+  bool json = false;
+  app.add_flag("--json", json, "print JSON");
+  if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
+
   const kernels::CpuFeatures& cpu = kernels::DetectCpuFeatures();
   Result<kernels::Isa> isa = kernels::IsaFromEnvironment(cpu);
   if (!isa.ok()) {
     PrintError("info", isa.status());
     return kExitFailure;
   }
-  if (args.Has("json")) {
+  if (json) {
     nlohmann::json j;
     j["version"] = ATTSLAM_VERSION;
     j["cpu_features"] = kernels::DescribeCpuFeatures(cpu);

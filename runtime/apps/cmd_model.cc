@@ -13,16 +13,56 @@
 
 #include "kernels/cnn/model_file.h"
 #include "runtime/apps/cli.h"
+#include "runtime/apps/cmd_model.h"
 #include "runtime/apps/commands.h"
-#include "runtime/eval/saliency_eval.h"
 #include "runtime/io/image.h"
-#include "runtime/saliency/saliency_source.h"
 
 namespace attslam::cli {
+namespace model {
+
+namespace fs = std::filesystem;
+
+Result<std::vector<fs::path>> ListImages(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return Status::NotFound(dir.string() + ": not a directory of images");
+  std::vector<fs::path> files;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return std::tolower(ch); });
+    if (e.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg")) files.push_back(e.path());
+  }
+  if (ec) return Status::IoError(dir.string() + ": " + ec.message());
+  if (files.empty()) return Status::NotFound(dir.string() + ": no .png/.jpg images");
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 namespace {
 
 namespace cnn = kernels::cnn;
-namespace fs = std::filesystem;
+
+void AddOptions(CLI::App& app, ModelArgs& a) {
+  app.add_option("SUBCOMMAND", a.subcommand, "info, quantize, eval or compare")->type_name("")->required();
+  app.add_option("MODEL", a.models, "the model file; compare: MODEL_A MODEL_B")
+      ->type_name("")
+      ->expected(1, 2)
+      ->required();
+  app.add_option("--calib", a.calib, "quantize: calibration frames")->type_name("IMAGE_DIR");
+  app.add_option("--out", a.out, "quantize: the int8 model to write")->type_name("FILE");
+  app.add_option("--max-frames", a.max_frames, "quantize: at most N calibration frames")
+      ->type_name("N")
+      ->check(ExpectInteger())
+      ->capture_default_str();
+  app.add_option("--data", a.data, "eval: the saliency data folder (scene500/, mit1003_60/)")->type_name("DIR");
+  app.add_option("--split", a.split, "eval: the split file")->type_name("CSV");
+  app.add_option("--which", a.which, "eval: which rows to score: val, tune or train")
+      ->type_name("SPLIT")
+      ->capture_default_str();
+  app.add_option("--isa", a.isa, "eval: int8 kernels, auto|scalar|avx2|neon")->type_name("ISA")->capture_default_str();
+  app.add_flag("--no-baselines", a.no_baselines, "eval: score the model only");
+  app.add_option("--frames", a.frames, "compare: frames run as one clip")->type_name("DIR");
+  app.add_flag("--json", a.json, "print JSON");
+}
 
 struct LayerRow {
   std::string name, kind;
@@ -52,8 +92,8 @@ std::vector<LayerRow> Layers(const cnn::NetworkConfig& config) {
   return rows;
 }
 
-int RunInfoSub(const ArgList& args) {
-  const std::string path = args.positionals()[1];
+int RunInfoSub(const ModelArgs& args) {
+  const std::string path = args.models[0];
   Result<cnn::SafetensorsFile> file = cnn::ReadSafetensors(path);
   if (!file.ok()) {
     PrintError("model", file.status());
@@ -89,7 +129,7 @@ int RunInfoSub(const ArgList& args) {
     }
   }
   const double macs = cnn::NetworkMacs(c);
-  if (args.Has("json")) {
+  if (args.json) {
     nlohmann::json j;
     j["path"] = path;
     j["format"] = cnn::kModelFormat;
@@ -131,22 +171,6 @@ int RunInfoSub(const ArgList& args) {
   return kExitOk;
 }
 
-// The .png/.jpg/.jpeg files of `dir`, sorted by name (calibration runs them as one clip, in order).
-Result<std::vector<fs::path>> ListImages(const fs::path& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return Status::NotFound(dir.string() + ": not a directory of images");
-  std::vector<fs::path> files;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-    std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return std::tolower(ch); });
-    if (e.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg")) files.push_back(e.path());
-  }
-  if (ec) return Status::IoError(dir.string() + ": " + ec.message());
-  if (files.empty()) return Status::NotFound(dir.string() + ": no .png/.jpg images");
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 // A BGR u8 frame at the network size: the container is verified first (runtime/io/image.h), then decoded.
 Result<cv::Mat> LoadBgr(const fs::path& path, int height, int width) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
@@ -166,17 +190,18 @@ Result<cv::Mat> LoadBgr(const fs::path& path, int height, int width) {
   return out.isContinuous() ? out : out.clone();
 }
 
-int RunQuantizeSub(const ArgList& args) {
-  const std::string path = args.positionals()[1];
-  const std::optional<std::string> calib = args.Get("calib"), out = args.Get("out");
+int RunQuantizeSub(const ModelArgs& args) {
+  const std::string path = args.models[0];
+  const std::optional<std::string>& calib = args.calib;
+  const std::optional<std::string>& out = args.out;
   if (!calib || !out) {
     PrintError("model", Status::InvalidArgument(std::string(!calib ? "--calib" : "--out") +
                                                 ": required by `attslam model quantize`"));
     return kExitUsage;
   }
-  Result<long long> max_frames = args.GetInt("max-frames", 200);
-  if (!max_frames.ok() || *max_frames < 1) {
-    PrintError("model", max_frames.ok() ? Status::InvalidArgument("--max-frames: expected >= 1") : max_frames.status());
+  const long long max_frames = args.max_frames;
+  if (max_frames < 1) {
+    PrintError("model", Status::InvalidArgument("--max-frames: expected >= 1"));
     return kExitUsage;
   }
   Result<cnn::ModelF32> model = cnn::LoadModelF32(path);
@@ -189,7 +214,7 @@ int RunQuantizeSub(const ArgList& args) {
     PrintError("model", images.status());
     return kExitFailure;
   }
-  if (images->size() > static_cast<std::size_t>(*max_frames)) images->resize(static_cast<std::size_t>(*max_frames));
+  if (images->size() > static_cast<std::size_t>(max_frames)) images->resize(static_cast<std::size_t>(max_frames));
   const cnn::NetworkConfig& c = model->config;
   cnn::NetworkF32 net(c, model->weights);
   cnn::ActivationRanges ranges;
@@ -215,7 +240,7 @@ int RunQuantizeSub(const ArgList& args) {
     PrintError("model", st);
     return kExitFailure;
   }
-  if (args.Has("json")) {
+  if (args.json) {
     nlohmann::json j = {{"model", path},
                         {"out", *out},
                         {"calibration_frames", images->size()},
@@ -228,162 +253,19 @@ int RunQuantizeSub(const ArgList& args) {
   return kExitOk;
 }
 
-std::string Fixed(double v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-// `attslam model eval MODEL --data SALIENCY_DIR --split SPLIT_CSV`: the model beside the centre-bias and
-// spectral-residual baselines on the held-out images.
-int RunEvalSub(const ArgList& args) {
-  const std::string path = args.positionals()[1];
-  const std::optional<std::string> data = args.Get("data"), split = args.Get("split");
-  if (!data || !split) {
-    PrintError("model", Status::InvalidArgument(std::string(!data ? "--data" : "--split") +
-                                                ": required by `attslam model eval`"));
-    return kExitUsage;
-  }
-  Result<kernels::Isa> isa = kernels::ParseIsa(args.Get("isa").value_or("auto"));
-  if (!isa.ok()) {
-    PrintError("model", isa.status().WithContext("--isa"));
-    return kExitUsage;
-  }
-  Result<std::vector<eval::SaliencySample>> samples =
-      eval::ReadSaliencySplit(*split, *data, args.Get("which").value_or("val"));
-  if (!samples.ok()) {
-    PrintError("model", samples.status());
-    return kExitFailure;
-  }
-  Result<std::unique_ptr<saliency::SalNavNetSaliency>> model = saliency::SalNavNetSaliency::Load(path, *isa);
-  if (!model.ok()) {
-    PrintError("model", model.status());
-    return kExitFailure;
-  }
-  saliency::CenterBiasSaliency centre;
-  saliency::SpectralResidualSaliency spectral;
-  std::vector<saliency::SaliencySource*> sources = {model->get()};
-  if (!args.Has("no-baselines")) sources.push_back(&centre), sources.push_back(&spectral);
-  std::vector<eval::SaliencyEvalRow> rows;
-  for (saliency::SaliencySource* src : sources) {
-    std::fprintf(stderr, "scoring %s on %zu images\n", src->name().c_str(), samples->size());
-    Result<std::vector<eval::SaliencyEvalRow>> r = eval::EvaluateSaliency(*src, *samples);
-    if (!r.ok()) {
-      PrintError("model", r.status().WithContext("evaluating " + src->name()));
-      return kExitFailure;
-    }
-    rows.insert(rows.end(), r->begin(), r->end());
-  }
-  if (args.Has("json")) {
-    nlohmann::json j = nlohmann::json::array();
-    for (const eval::SaliencyEvalRow& r : rows) {
-      nlohmann::json o = {{"source", r.source},
-                          {"dataset", r.dataset},
-                          {"images", r.images},
-                          {"cc", r.mean.cc},
-                          {"kl", r.mean.kl},
-                          {"sim", r.mean.sim},
-                          {"ms_per_image", r.ms_per_image},
-                          {"images_with_fixations", r.images_with_fixations}};
-      if (r.images_with_fixations > 0) o["nss"] = r.mean.nss, o["auc_judd"] = r.mean.auc_judd;
-      j.push_back(o);
-    }
-    std::printf("%s\n", nlohmann::json{{"model", path}, {"split", *split}, {"rows", j}}.dump(2).c_str());
-    return kExitOk;
-  }
-  std::printf("held-out images of %s (%s)\n\n", split->c_str(), data->c_str());
-  std::printf("| source | dataset | images | CC | NSS | KL | SIM | AUC-Judd | ms/image |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
-  for (const eval::SaliencyEvalRow& r : rows) {
-    const bool fix = r.images_with_fixations > 0;
-    std::printf("| %s | %s | %d | %s | %s | %s | %s | %s | %s |\n", r.source.c_str(), r.dataset.c_str(), r.images,
-                Fixed(r.mean.cc, 3).c_str(), fix ? Fixed(r.mean.nss, 3).c_str() : "n/a", Fixed(r.mean.kl, 3).c_str(),
-                Fixed(r.mean.sim, 3).c_str(), fix ? Fixed(r.mean.auc_judd, 3).c_str() : "n/a",
-                Fixed(r.ms_per_image, 1).c_str());
-  }
-  std::printf(
-      "\nNSS and AUC-Judd are means over the images with fixation points (%d of %d in \"all\"); CC, KL, SIM\n"
-      "over every image. Each image is scored at its own resolution.\n",
-      rows.back().images_with_fixations, rows.back().images);
-  return kExitOk;
-}
-
-// `attslam model compare MODEL_A MODEL_B --frames DIR`: CC between the two models' frame-size maps, frame by
-// frame, the frames of DIR run as one clip (EMA and lambda active) through each model.
-int RunCompareSub(const ArgList& args) {
-  if (args.positionals().size() != 3) {
-    PrintError("model", Status::InvalidArgument("compare: expected two model files"));
-    return kExitUsage;
-  }
-  const std::optional<std::string> frames_dir = args.Get("frames");
-  if (!frames_dir) {
-    PrintError("model", Status::InvalidArgument("--frames: required by `attslam model compare`"));
-    return kExitUsage;
-  }
-  Result<std::vector<fs::path>> images = ListImages(*frames_dir);
-  if (!images.ok()) {
-    PrintError("model", images.status());
-    return kExitFailure;
-  }
-  std::unique_ptr<saliency::SalNavNetSaliency> m[2];
-  for (int i = 0; i < 2; ++i) {
-    Result<std::unique_ptr<saliency::SalNavNetSaliency>> r =
-        saliency::SalNavNetSaliency::Load(args.positionals()[1 + i]);
-    if (!r.ok()) {
-      PrintError("model", r.status());
-      return kExitFailure;
-    }
-    m[i] = std::move(*r);
-  }
-  double sum = 0, lo = 1;
-  cv::Mat map[2];
-  for (const fs::path& p : *images) {
-    cv::Mat img = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
-    if (img.empty() || img.depth() != CV_8U || (img.channels() != 1 && img.channels() != 3)) {
-      PrintError("model", Status::ParseError(p.string() + ": cannot read an 8-bit gray or BGR image"));
-      return kExitFailure;
-    }
-    for (int i = 0; i < 2; ++i) {
-      if (Status st = m[i]->Predict(img, map[i]); !st.ok()) {
-        PrintError("model", st.WithContext(p.string()));
-        return kExitFailure;
-      }
-    }
-    Result<double> cc = eval::CorrelationCoefficient(map[0], map[1]);
-    if (!cc.ok()) {
-      PrintError("model", cc.status().WithContext(p.string()));
-      return kExitFailure;
-    }
-    sum += *cc, lo = std::min(lo, *cc);
-  }
-  const double mean = sum / static_cast<double>(images->size());
-  if (args.Has("json")) {
-    std::printf("%s\n", nlohmann::json{{"a", args.positionals()[1]},
-                                       {"b", args.positionals()[2]},
-                                       {"frames", images->size()},
-                                       {"cc_mean", mean},
-                                       {"cc_min", lo}}
-                            .dump(2)
-                            .c_str());
-  } else {
-    std::printf("%s vs %s on %zu frames of %s: CC mean %.4f, min %.4f\n", m[0]->name().c_str(), m[1]->name().c_str(),
-                images->size(), frames_dir->c_str(), mean, lo);
-  }
-  return kExitOk;
-}
-
 }  // namespace
+}  // namespace model
 
-CommandSpec ModelCommandSpec() {
-  CommandSpec s;
-  s.name = "model";
-  s.summary = "inspect a SalNavNet model file, or quantise an f32 model to int8";
-  s.usage =
+CommandText ModelCommandText() {
+  CommandText t;
+  t.name = "model";
+  t.summary = "inspect a SalNavNet model file, or quantise an f32 model to int8";
+  t.usage =
       "attslam model info MODEL [--json]\n"
       "       attslam model quantize MODEL --calib IMAGE_DIR --out MODEL_INT8 [--max-frames N] [--json]\n"
       "       attslam model eval MODEL --data SALIENCY_DIR --split SPLIT_CSV [--isa I] [--no-baselines] [--json]\n"
       "       attslam model compare MODEL_A MODEL_B --frames IMAGE_DIR [--json]";
-  s.description =
+  t.description =
       "SalNavNet models are safetensors files (quantized_models/README.md).\n"
       "info: validates MODEL and prints its precision, version, config, the conv layers with their shapes and the\n"
       "multiply-accumulates per frame at the configured input size.\n"
@@ -394,33 +276,25 @@ CommandSpec ModelCommandSpec() {
       "quantized_models/tools/train_lite.py) with CC, NSS, KL, SIM and AUC-Judd, beside the centre-bias and\n"
       "spectral-residual baselines.\n"
       "compare: runs the frames of IMAGE_DIR as one clip through both models and prints the CC of their maps.";
-  s.options = {
-      {"calib", "IMAGE_DIR", "quantize: calibration frames", ""},
-      {"out", "FILE", "quantize: the int8 model to write", ""},
-      {"max-frames", "N", "quantize: at most N calibration frames", "200"},
-      {"data", "DIR", "eval: the saliency data folder (scene500/, mit1003_60/)", ""},
-      {"split", "CSV", "eval: the split file", ""},
-      {"which", "SPLIT", "eval: which rows to score: val, tune or train", "val"},
-      {"isa", "ISA", "eval: int8 kernels, auto|scalar|avx2|neon", "auto"},
-      {"no-baselines", "", "eval: score the model only", ""},
-      {"frames", "DIR", "compare: frames run as one clip", ""},
-      {"json", "", "print JSON", ""},
-  };
-  s.min_positionals = 2;
-  s.max_positionals = 3;
-  return s;
+  return t;
 }
 
-int RunModel(const ArgList& args) {
-  const std::string& sub = args.positionals()[0];
-  if (sub == "compare") return RunCompareSub(args);
-  if (args.positionals().size() != 2) {
+int RunModel(const std::vector<std::string>& argv) {
+  const CommandText text = ModelCommandText();
+  CLI::App app;
+  SetUpCommand(app, text);
+  model::ModelArgs args;
+  model::AddOptions(app, args);
+  if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
+  const std::string& sub = args.subcommand;
+  if (sub == "compare") return model::RunCompareSub(args);
+  if (args.models.size() != 1) {
     PrintError("model", Status::InvalidArgument(sub + ": expected one model file"));
     return kExitUsage;
   }
-  if (sub == "info") return RunInfoSub(args);
-  if (sub == "quantize") return RunQuantizeSub(args);
-  if (sub == "eval") return RunEvalSub(args);
+  if (sub == "info") return model::RunInfoSub(args);
+  if (sub == "quantize") return model::RunQuantizeSub(args);
+  if (sub == "eval") return model::RunEvalSub(args);
   PrintError("model",
              Status::InvalidArgument("unknown subcommand '" + sub + "': expected info, quantize, eval or compare"));
   return kExitUsage;

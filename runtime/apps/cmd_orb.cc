@@ -54,65 +54,69 @@ void PrintProfile(const frontend::OrbProfile& p, bool stages) {
 
 }  // namespace
 
-CommandSpec OrbCommandSpec() {
-  CommandSpec s;
-  s.name = "orb";
-  s.summary = "time ORB extraction on a folder of frames, per stage, optionally next to cv::ORB";
-  s.usage =
+CommandText OrbCommandText() {
+  CommandText t;
+  t.name = "orb";
+  t.summary = "time ORB extraction on a folder of frames, per stage, optionally next to cv::ORB";
+  t.usage =
       "attslam orb IMAGE_DIR [--features N] [--levels L] [--scale S] [--isa auto|scalar|avx2|neon] [--repeat R] "
       "[--two-threads] [--compare-opencv] [--json]";
-  s.description =
+  t.description =
       "Extracts ORB features (ORB-SLAM's algorithm on the SIMD kernels of kernels/orb) from every .png/.jpg of\n"
       "IMAGE_DIR, R times after one untimed pass, and prints the mean and median milliseconds per frame with the\n"
       "time of each stage and the keypoint counts. --compare-opencv times cv::ORB::detectAndCompute with the same\n"
       "features, levels, scale and FAST threshold in the same run, frame by frame alternately, both on one\n"
       "thread; the ratio is also given per pass. The ISA is --isa, else ATTSLAM_ISA, else the best this CPU runs.";
-  s.options = {
-      {"features", "N", "features per frame", "1000"},
-      {"levels", "L", "pyramid levels", "8"},
-      {"scale", "S", "scale factor between levels", "1.2"},
-      {"isa", "NAME", "auto, scalar, avx2 or neon", ""},
-      {"repeat", "R", "timed passes over the frames", "3"},
-      {"two-threads", "", "split the pyramid levels over two threads", ""},
-      {"compare-opencv", "", "also time cv::ORB with equal settings", ""},
-      {"json", "", "print JSON", ""},
-  };
-  s.min_positionals = 1;
-  s.max_positionals = 1;
-  return s;
+  return t;
 }
 
-int RunOrb(const ArgList& args) {
-  Result<long long> features = args.GetInt("features", 1000);
-  Result<long long> levels = args.GetInt("levels", 8);
-  Result<double> scale = args.GetDouble("scale", 1.2);
-  Result<long long> repeat = args.GetInt("repeat", 3);
-  for (const Status* st : {&features.status(), &levels.status(), &scale.status(), &repeat.status()}) {
-    if (!st->ok()) {
-      PrintError("orb", *st);
-      return kExitUsage;
-    }
-  }
-  if (*repeat < 1 || *repeat > 1000) {
-    PrintError("orb", Status::InvalidArgument("--repeat: expected 1..1000, found " + std::to_string(*repeat)));
+int RunOrb(const std::vector<std::string>& argv) {
+  const CommandText text = OrbCommandText();
+  CLI::App app;
+  SetUpCommand(app, text);
+  std::string image_dir;
+  long long features = 1000, levels = 8, repeat = 3;
+  double scale = 1.2;
+  std::optional<std::string> isa_name;
+  bool two_threads = false, compare = false, json = false;
+  app.add_option("IMAGE_DIR", image_dir, "folder of .png/.jpg frames")->type_name("")->required();
+  app.add_option("--features", features, "features per frame")
+      ->type_name("N")
+      ->check(ExpectInteger())
+      ->capture_default_str();
+  app.add_option("--levels", levels, "pyramid levels")->type_name("L")->check(ExpectInteger())->capture_default_str();
+  app.add_option("--scale", scale, "scale factor between levels")
+      ->type_name("S")
+      ->check(ExpectNumber())
+      ->capture_default_str();
+  app.add_option("--isa", isa_name, "auto, scalar, avx2 or neon")->type_name("NAME");
+  app.add_option("--repeat", repeat, "timed passes over the frames")
+      ->type_name("R")
+      ->check(ExpectInteger())
+      ->capture_default_str();
+  app.add_flag("--two-threads", two_threads, "split the pyramid levels over two threads");
+  app.add_flag("--compare-opencv", compare, "also time cv::ORB with equal settings");
+  app.add_flag("--json", json, "print JSON");
+  if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
+  if (repeat < 1 || repeat > 1000) {
+    PrintError("orb", Status::InvalidArgument("--repeat: expected 1..1000, found " + std::to_string(repeat)));
     return kExitUsage;
   }
   kernels::orb::OrbExtractorOptions options;
-  options.features = static_cast<int>(std::clamp<long long>(*features, -1, 10000000));
-  options.levels = static_cast<int>(std::clamp<long long>(*levels, -1, 1000));
-  options.scale_factor = static_cast<float>(*scale);
-  options.two_threads = args.Has("two-threads");
+  options.features = static_cast<int>(std::clamp<long long>(features, -1, 10000000));
+  options.levels = static_cast<int>(std::clamp<long long>(levels, -1, 1000));
+  options.scale_factor = static_cast<float>(scale);
+  options.two_threads = two_threads;
   if (Status st = options.Validate(); !st.ok()) {
     PrintError("orb", st);
     return kExitUsage;
   }
-  const std::optional<std::string> isa_name = args.Get("isa");
   Result<kernels::Isa> isa = isa_name ? kernels::ParseIsa(*isa_name) : kernels::IsaFromEnvironment();
   if (!isa.ok()) {
     PrintError("orb", isa.status());
     return kExitUsage;
   }
-  Result<std::vector<cv::Mat>> frames = frontend::LoadImageFolder(args.positionals()[0]);
+  Result<std::vector<cv::Mat>> frames = frontend::LoadImageFolder(image_dir);
   if (!frames.ok()) {
     PrintError("orb", frames.status());
     return kExitFailure;
@@ -122,13 +126,12 @@ int RunOrb(const ArgList& args) {
     PrintError("orb", extractor.status());
     return kExitFailure;
   }
-  const bool compare = args.Has("compare-opencv");
   std::optional<frontend::OrbProfile> ours, theirs;
   std::optional<frontend::OrbComparison> comparison;
   if (compare) {
     cv::setNumThreads(1);  // one core for cv::ORB too (its parallel_for would otherwise use every core)
     Result<frontend::OrbComparison> c =
-        frontend::ProfileOrbAgainstOpenCv(**extractor, *frames, static_cast<int>(*repeat));
+        frontend::ProfileOrbAgainstOpenCv(**extractor, *frames, static_cast<int>(repeat));
     if (!c.ok()) {
       PrintError("orb", c.status());
       return kExitFailure;
@@ -137,7 +140,7 @@ int RunOrb(const ArgList& args) {
     ours = comparison->ours;
     theirs = comparison->theirs;
   } else {
-    Result<frontend::OrbProfile> p = frontend::ProfileOrb(**extractor, *frames, static_cast<int>(*repeat));
+    Result<frontend::OrbProfile> p = frontend::ProfileOrb(**extractor, *frames, static_cast<int>(repeat));
     if (!p.ok()) {
       PrintError("orb", p.status());
       return kExitFailure;
@@ -145,8 +148,8 @@ int RunOrb(const ArgList& args) {
     ours = *p;
   }
   const cv::Size size = frames->front().size();
-  if (args.Has("json")) {
-    nlohmann::json j = {{"image_dir", args.positionals()[0]},
+  if (json) {
+    nlohmann::json j = {{"image_dir", image_dir},
                         {"frames", frames->size()},
                         {"width", size.width},
                         {"height", size.height},
@@ -154,7 +157,7 @@ int RunOrb(const ArgList& args) {
                         {"levels", options.levels},
                         {"scale", options.scale_factor},
                         {"two_threads", options.two_threads},
-                        {"repeat", *repeat},
+                        {"repeat", repeat},
                         {"isa", kernels::IsaName(*isa)},
                         {"cpu_features", kernels::DescribeCpuFeatures()},
                         {"attslam", ProfileJson(*ours, true)}};
@@ -168,7 +171,7 @@ int RunOrb(const ArgList& args) {
     return kExitOk;
   }
   std::printf("%zu frames of %dx%d from %s; %d features, %d levels, scale %.3g, %s, %s\n", frames->size(), size.width,
-              size.height, args.positionals()[0].c_str(), options.features, options.levels,
+              size.height, image_dir.c_str(), options.features, options.levels,
               static_cast<double>(options.scale_factor), options.two_threads ? "two threads" : "one thread",
               kernels::DescribeCpuFeatures().c_str());
   PrintProfile(*ours, true);

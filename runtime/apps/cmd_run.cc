@@ -57,14 +57,14 @@ class StopOnSignal {
 
 }  // namespace
 
-CommandSpec RunCommandSpec() {
-  CommandSpec s;
-  s.name = "run";
-  s.summary = "run monocular SLAM over a sequence (or the built-in synthetic one)";
-  s.usage =
+CommandText RunCommandText() {
+  CommandText t;
+  t.name = "run";
+  t.summary = "run monocular SLAM over a sequence (or the built-in synthetic one)";
+  t.usage =
       "attslam run [SEQUENCE_DIR] [--config settings.yaml] [--out DIR] [--threads 1|2] [--max-frames N] "
       "[--seed N]";
-  s.description =
+  t.description =
       "Tracks every frame of a EuRoC ASL (mav0/cam0) or TUM RGB-D folder and maps it: ORB features, two-view\n"
       "initialisation, motion-model / reference-keyframe / local-map tracking, local mapping with weighted local\n"
       "BA. Without SEQUENCE_DIR it renders the built-in synthetic flight into OUT/sequence first and runs on it.\n"
@@ -72,47 +72,46 @@ CommandSpec RunCommandSpec() {
       "(per-frame state and stage times) and OUT/stats.json (counts, tracking-time statistics, and the Sim(3) ATE\n"
       "when the sequence has ground truth). --threads 1 is synchronous and deterministic; --threads 2 runs\n"
       "mapping on its own thread. Ctrl-C stops after the current frame and still writes everything.";
-  s.options = {
-      {"config", "YAML", "ORB-SLAM2 settings file (ORB options; the intrinsics of a TUM folder)", ""},
-      {"out", "DIR", "output folder", "attslam_run"},
-      {"threads", "N", "1: synchronous, 2: tracking and mapping threads", "2"},
-      {"pin", "", "pin the mapping thread to core 1", ""},
-      {"max-frames", "N", "stop after N frames", ""},
-      {"seed", "N", "seed of the initialisation's RANSAC (and of the built-in sequence)", "0"},
-      {"json", "", "print stats.json instead of the summary", ""},
-  };
-  s.max_positionals = 1;
-  return s;
+  return t;
 }
 
-int RunRun(const ArgList& args) {
+int RunRun(const std::vector<std::string>& argv) {
+  const CommandText text = RunCommandText();
+  CLI::App app;
+  SetUpCommand(app, text);
   slam::RunOptions o;
-  o.out = args.GetOr("out", "attslam_run");
-  if (auto v = args.Get("config")) o.settings = *v;
-  Result<long long> threads = args.GetInt("threads", 2);
-  Result<long long> max_frames = args.GetInt("max-frames", -1);
-  Result<long long> seed = args.GetInt("seed", 0);
-  for (const Status* st : {&threads.status(), &max_frames.status(), &seed.status()}) {
-    if (!st->ok()) {
-      PrintError("run", *st);
-      return kExitUsage;
-    }
-  }
-  if (*threads != 1 && *threads != 2) {
-    PrintError("run", Status::InvalidArgument("--threads: expected 1 or 2, got " + std::to_string(*threads)));
+  o.threads = 2;
+  long long seed = 0;
+  bool json = false;
+  app.add_option("SEQUENCE_DIR", o.sequence, "EuRoC ASL or TUM RGB-D folder; the built-in sequence when absent")
+      ->type_name("");
+  app.add_option("--config", o.settings, "ORB-SLAM2 settings file (ORB options; the intrinsics of a TUM folder)")
+      ->type_name("YAML");
+  app.add_option("--out", o.out, "output folder")->type_name("DIR")->capture_default_str();
+  app.add_option("--threads", o.threads, "1: synchronous, 2: tracking and mapping threads")
+      ->type_name("N")
+      ->check(ExpectInteger())
+      ->capture_default_str();
+  app.add_flag("--pin", o.pin_cores, "pin the mapping thread to core 1");
+  app.add_option("--max-frames", o.max_frames, "stop after N frames")->type_name("N")->check(ExpectInteger());
+  app.add_option("--seed", seed, "seed of the initialisation's RANSAC (and of the built-in sequence)")
+      ->type_name("N")
+      ->check(ExpectInteger())
+      ->capture_default_str();
+  app.add_flag("--json", json, "print stats.json instead of the summary");
+  if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
+  if (o.threads != 1 && o.threads != 2) {
+    PrintError("run", Status::InvalidArgument("--threads: expected 1 or 2, got " + std::to_string(o.threads)));
     return kExitUsage;
   }
-  if (*seed < 0) {
+  if (seed < 0) {
     PrintError("run", Status::InvalidArgument("--seed: must be >= 0"));
     return kExitUsage;
   }
-  o.threads = static_cast<int>(*threads);
-  o.pin_cores = args.Has("pin");
-  o.max_frames = *max_frames;
-  o.seed = static_cast<std::uint64_t>(*seed);
+  o.seed = static_cast<std::uint64_t>(seed);
 
   StopOnSignal stop;
-  if (args.positionals().empty()) {
+  if (o.sequence.empty()) {
     synth::SynthOptions so;
     so.out = o.out / "sequence";
     so.overwrite = true;
@@ -129,8 +128,6 @@ int RunRun(const ArgList& args) {
       return kExitFailure;
     }
     o.sequence = so.out;
-  } else {
-    o.sequence = args.positionals().front();
   }
 
   std::unique_ptr<ProgressBar> bar;
@@ -143,7 +140,7 @@ int RunRun(const ArgList& args) {
     PrintError("run", r.status());
     return kExitFailure;
   }
-  if (args.Has("json")) {
+  if (json) {
     std::printf("%s\n", r->stats_json.c_str());
   } else {
     if (r->initialized_at_frame >= 0) {

@@ -10,62 +10,63 @@
 
 namespace attslam::cli {
 
-CommandSpec SynthCommandSpec() {
-  CommandSpec s;
-  s.name = "synth";
-  s.summary = "render a synthetic EuRoC-format sequence with exact ground truth";
-  s.usage =
+CommandText SynthCommandText() {
+  CommandText t;
+  t.name = "synth";
+  t.summary = "render a synthetic EuRoC-format sequence with exact ground truth";
+  t.usage =
       "attslam synth [--trajectory TUM] [--sensor sensor.yaml] [--out DIR] [--textures DIR] [--seed N] "
       "[--noise SIGMA] [--blur EXPOSURE_MS] [--start S] [--duration S]";
-  s.description =
+  t.description =
       "Renders 8-bit grey frames at the camera's rate (EuRoC cam0: 752x480, 20 Hz, radial-tangential) along a\n"
       "body-frame trajectory, inside a room with textured boxes and pillars kept clear of the path, and writes the\n"
       "EuRoC ASL layout (mav0/cam0, mav0/state_groundtruth_estimate0) plus groundtruth_body.txt and\n"
       "groundtruth_cam0.txt (TUM). Without --trajectory it flies the built-in 60 s default. Output is\n"
       "deterministic for a seed. The folder appears only when the sequence is complete.";
-  s.options = {
-      {"trajectory", "TUM", "body-frame trajectory to fly (e.g. euroc_gt/V1_01_easy.txt)", ""},
-      {"sensor", "YAML", "EuRoC sensor.yaml of the camera (intrinsics, distortion, rate, T_BS)", ""},
-      {"out", "DIR", "sequence folder to create", "synth_sequence"},
-      {"textures", "DIR", "photographs to texture the scene with; procedural textures otherwise", ""},
-      {"seed", "N", "seed of the scene layout, textures and noise", "1"},
-      {"noise", "SIGMA", "Gaussian sensor noise, grey levels", "2"},
-      {"blur", "EXPOSURE_MS", "motion blur over this exposure time", "0"},
-      {"start", "S", "start this many seconds into the trajectory", "0"},
-      {"duration", "S", "render this many seconds (default: to the end)", ""},
-      {"overwrite", "", "replace OUT if it exists", ""},
-      {"json", "", "print the summary as JSON", ""},
-  };
-  return s;
+  return t;
 }
 
-int RunSynth(const ArgList& args) {
+int RunSynth(const std::vector<std::string>& argv) {
+  const CommandText text = SynthCommandText();
+  CLI::App app;
+  SetUpCommand(app, text);
   synth::SynthOptions o;
-  if (auto v = args.Get("trajectory")) o.trajectory = *v;
-  if (auto v = args.Get("sensor")) o.sensor = *v;
-  if (auto v = args.Get("textures")) o.textures = *v;
-  o.out = args.GetOr("out", "synth_sequence");
-  o.overwrite = args.Has("overwrite");
-  Result<long long> seed = args.GetInt("seed", 1);
-  Result<double> noise = args.GetDouble("noise", 2.0);
-  Result<double> blur = args.GetDouble("blur", 0.0);
-  Result<double> start = args.GetDouble("start", 0.0);
-  Result<double> duration = args.GetDouble("duration", -1.0);
-  for (const Status* st : {&seed.status(), &noise.status(), &blur.status(), &start.status(), &duration.status()}) {
-    if (!st->ok()) {
-      PrintError("synth", *st);
-      return kExitUsage;
-    }
-  }
-  if (*seed < 0) {
+  long long seed = static_cast<long long>(o.seed);
+  bool json = false;
+  app.add_option("--trajectory", o.trajectory, "body-frame trajectory to fly (e.g. euroc_gt/V1_01_easy.txt)")
+      ->type_name("TUM");
+  app.add_option("--sensor", o.sensor, "EuRoC sensor.yaml of the camera (intrinsics, distortion, rate, T_BS)")
+      ->type_name("YAML");
+  app.add_option("--out", o.out, "sequence folder to create")->type_name("DIR")->capture_default_str();
+  app.add_option("--textures", o.textures, "photographs to texture the scene with; procedural textures otherwise")
+      ->type_name("DIR");
+  app.add_option("--seed", seed, "seed of the scene layout, textures and noise")
+      ->type_name("N")
+      ->check(ExpectInteger())
+      ->capture_default_str();
+  app.add_option("--noise", o.noise_sigma, "Gaussian sensor noise, grey levels")
+      ->type_name("SIGMA")
+      ->check(ExpectNumber())
+      ->capture_default_str();
+  app.add_option("--blur", o.blur_ms, "motion blur over this exposure time")
+      ->type_name("EXPOSURE_MS")
+      ->check(ExpectNumber())
+      ->capture_default_str();
+  app.add_option("--start", o.start_s, "start this many seconds into the trajectory")
+      ->type_name("S")
+      ->check(ExpectNumber())
+      ->capture_default_str();
+  app.add_option("--duration", o.duration_s, "render this many seconds (default: to the end)")
+      ->type_name("S")
+      ->check(ExpectNumber());
+  app.add_flag("--overwrite", o.overwrite, "replace OUT if it exists");
+  app.add_flag("--json", json, "print the summary as JSON");
+  if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
+  if (seed < 0) {
     PrintError("synth", Status::InvalidArgument("--seed: must be >= 0"));
     return kExitUsage;
   }
-  o.seed = static_cast<std::uint64_t>(*seed);
-  o.noise_sigma = *noise;
-  o.blur_ms = *blur;
-  o.start_s = *start;
-  if (args.Has("duration")) o.duration_s = *duration;
+  o.seed = static_cast<std::uint64_t>(seed);
   if (Status st = o.Validate(); !st.ok()) {
     PrintError("synth", st);
     return kExitUsage;
@@ -82,7 +83,7 @@ int RunSynth(const ArgList& args) {
     return kExitFailure;
   }
   const double fps = r->render_seconds > 0 ? static_cast<double>(r->frames) / r->render_seconds : 0.0;
-  if (args.Has("json")) {
+  if (json) {
     nlohmann::json j;
     j["out"] = o.out.string();
     j["frames"] = r->frames;

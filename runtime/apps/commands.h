@@ -1,29 +1,33 @@
-// The subcommands of `attslam`, one pair per cmd_<name>.cc: its spec (name, usage, options) and its entry point.
+// The subcommands of `attslam`, one pair per cmd_<name>.cc: what its help says and its entry point, which parses
+// `argv` (the words after the subcommand's name) and returns the process exit code.
 #pragma once
+
+#include <string>
+#include <vector>
 
 #include "runtime/apps/cli.h"
 
 namespace attslam::cli {
 
-CommandSpec InfoCommandSpec();
-int RunInfo(const ArgList& args);
+CommandText InfoCommandText();
+int RunInfo(const std::vector<std::string>& argv);
 
-CommandSpec EvalCommandSpec();
-int RunEval(const ArgList& args);
+CommandText EvalCommandText();
+int RunEval(const std::vector<std::string>& argv);
 
-CommandSpec SynthCommandSpec();
-int RunSynth(const ArgList& args);
+CommandText SynthCommandText();
+int RunSynth(const std::vector<std::string>& argv);
 
-CommandSpec OrbCommandSpec();
-int RunOrb(const ArgList& args);
+CommandText OrbCommandText();
+int RunOrb(const std::vector<std::string>& argv);
 
-CommandSpec BaCommandSpec();
-int RunBa(const ArgList& args);
+CommandText BaCommandText();
+int RunBa(const std::vector<std::string>& argv);
 
-CommandSpec RunCommandSpec();
-int RunRun(const ArgList& args);
+CommandText RunCommandText();
+int RunRun(const std::vector<std::string>& argv);
 
-CommandSpec ModelCommandSpec();
-int RunModel(const ArgList& args);
+CommandText ModelCommandText();
+int RunModel(const std::vector<std::string>& argv);
 
 }  // namespace attslam::cli

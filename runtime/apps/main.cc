@@ -10,19 +10,19 @@ namespace attslam::cli {
 namespace {
 
 struct Command {
-  CommandSpec (*spec)();
-  int (*run)(const ArgList&);
+  CommandText (*text)();
+  int (*run)(const std::vector<std::string>&);
 };
 
 std::vector<Command> AllCommands() {
   return {
-      {&InfoCommandSpec, &RunInfo},
-      {&EvalCommandSpec, &RunEval},
-      {&SynthCommandSpec, &RunSynth},
-      {&OrbCommandSpec, &RunOrb},
-      {&BaCommandSpec, &RunBa},
-      {&RunCommandSpec, &RunRun},
-      {&ModelCommandSpec, &RunModel},
+      {&InfoCommandText, &RunInfo},
+      {&EvalCommandText, &RunEval},
+      {&SynthCommandText, &RunSynth},
+      {&OrbCommandText, &RunOrb},
+      {&BaCommandText, &RunBa},
+      {&RunCommandText, &RunRun},
+      {&ModelCommandText, &RunModel},
   };
 }
 
@@ -32,7 +32,7 @@ void PrintTopLevelHelp() {
       "usage: attslam COMMAND [options]   (attslam COMMAND --help for its options)\n\ncommands:\n",
       ATTSLAM_VERSION);
   for (const Command& c : AllCommands()) {
-    const CommandSpec s = c.spec();
+    const CommandText s = c.text();
     std::printf("  %-10s %s\n", s.name.c_str(), s.summary.c_str());
   }
 }
@@ -51,19 +51,9 @@ int Main(int argc, char** argv) {
     std::printf("attslam %s\n", ATTSLAM_VERSION);
     return kExitOk;
   }
+  // The subcommand is the first word; each parses the rest with its own CLI11 options (cli.h).
   for (const Command& c : AllCommands()) {
-    const CommandSpec spec = c.spec();
-    if (spec.name != name) continue;
-    Result<ArgList> args = ArgList::Parse(spec, std::vector<std::string>(argv + 2, argv + argc));
-    if (!args.ok()) {
-      PrintError(name, args.status());
-      return kExitUsage;
-    }
-    if (args->help()) {
-      std::fputs(FormatHelp(spec).c_str(), stdout);
-      return kExitOk;
-    }
-    return c.run(*args);
+    if (c.text().name == name) return c.run(std::vector<std::string>(argv + 2, argv + argc));
   }
   std::fprintf(stderr, "attslam: unknown command '%s' (see attslam --help)\n", name.c_str());
   return kExitUsage;

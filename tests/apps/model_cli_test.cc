@@ -21,10 +21,7 @@ namespace cnn = kernels::cnn;
 namespace fs = std::filesystem;
 
 int RunModelCli(const std::vector<std::string>& argv) {
-  const CommandSpec spec = ModelCommandSpec();
-  Result<ArgList> args = ArgList::Parse(spec, argv);
-  if (!args.ok()) return kExitUsage;
-  return RunModel(*args);
+  return RunModel(argv);
 }
 
 TEST(ModelCli, QuantizesOnAFolderOfFramesAndReportsInfo) {

@@ -20,18 +20,13 @@ struct CliRun {
   std::string err;  // stderr
 };
 
-// Parses like main.cc does (a parse error is kExitUsage) and runs the command with stdout/stderr captured.
+// Runs the command as main.cc does after the word "eval", with stdout/stderr captured (a command-line error is
+// printed to stderr and returns kExitUsage).
 inline CliRun RunEvalInProcess(const std::vector<std::string>& argv) {
   CliRun r;
-  Result<cli::ArgList> args = cli::ArgList::Parse(cli::EvalCommandSpec(), argv);
-  if (!args.ok()) {
-    r.code = cli::kExitUsage;
-    r.err = args.status().ToString();
-    return r;
-  }
   ::testing::internal::CaptureStdout();
   ::testing::internal::CaptureStderr();
-  r.code = cli::RunEval(*args);
+  r.code = cli::RunEval(argv);
   std::fflush(stdout);
   std::fflush(stderr);
   r.out = ::testing::internal::GetCapturedStdout();
