@@ -15,7 +15,8 @@ if(Ceres_FOUND)
   target_link_libraries(ba_benchmark PRIVATE Ceres::ceres)
 
   add_executable(bal_vs_ceres bal_vs_ceres.cc ceres_reference.cc)
-  target_link_libraries(bal_vs_ceres PRIVATE attslam::kernels Ceres::ceres attslam_warnings)
+  target_link_libraries(bal_vs_ceres PRIVATE attslam::kernels Ceres::ceres nlohmann_json::nlohmann_json CLI11::CLI11
+    attslam_warnings)
 else()
   message(STATUS "Ceres not found: bal_vs_ceres is not built and ba_benchmark has no Ceres ratio "
                  "(toolchains/install-deps.sh --bench)")

@@ -8,12 +8,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "bench/ba/ceres_reference.h"
+#include "bench/bench_cli.h"
 #include "kernels/ba/bal_reader.h"
 #include "kernels/ba/bundle_adjuster.h"
 
@@ -28,13 +30,6 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-int Usage() {
-  std::fprintf(stderr,
-               "usage: bal_vs_ceres PROBLEM.txt [--threads N] [--repeats R] [--max-iterations K] "
-               "[--linear auto|dense|cholmod] [--json]\n");
-  return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -42,33 +37,24 @@ int main(int argc, char** argv) {
   SolverOptions options;
   options.num_threads = 2;
   int repeats = 3;
+  std::string linear = "auto";
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    if (a == "--threads" || a == "--repeats" || a == "--max-iterations" || a == "--linear") {
-      const char* v = value();
-      if (v == nullptr) return Usage();
-      if (a == "--threads") options.num_threads = std::atoi(v);
-      if (a == "--repeats") repeats = std::max(1, std::atoi(v));
-      if (a == "--max-iterations") options.max_iterations = std::atoi(v);
-      if (a == "--linear") {
-        Result<LinearSolverType> t = ParseLinearSolverType(v);
-        if (!t.ok()) {
-          std::fprintf(stderr, "bal_vs_ceres: %s\n", t.status().ToString().c_str());
-          return 2;
-        }
-        options.linear_solver = *t;
-      }
-    } else if (a == "--json") {
-      json = true;
-    } else if (!a.empty() && a[0] != '-' && path.empty()) {
-      path = a;
-    } else {
-      return Usage();
-    }
+  CLI::App app("Solves a BAL problem with kernels/ba and with Ceres (SPARSE_SCHUR) in one process.", "bal_vs_ceres");
+  app.add_option("PROBLEM", path, "BAL problem file (problem-*.txt)")->required();
+  app.add_option("--threads", options.num_threads, "threads of both solvers")->capture_default_str();
+  app.add_option("--repeats", repeats, "solves of each, alternating; the median time counts")->capture_default_str();
+  app.add_option("--max-iterations", options.max_iterations, "LM iterations of both")->capture_default_str();
+  app.add_option("--linear", linear, "reduced camera system solver of ours: auto, dense or cholmod")
+      ->capture_default_str();
+  app.add_flag("--json", json, "print JSON");
+  if (const std::optional<int> exit_code = bench::ParseCommandLine(app, argc, argv)) return *exit_code;
+  repeats = std::max(1, repeats);
+  Result<LinearSolverType> linear_type = ParseLinearSolverType(linear);
+  if (!linear_type.ok()) {
+    std::fprintf(stderr, "bal_vs_ceres: %s\n", linear_type.status().ToString().c_str());
+    return 2;
   }
-  if (path.empty()) return Usage();
+  options.linear_solver = *linear_type;
   if (Status st = options.Validate(); !st.ok()) {
     std::fprintf(stderr, "bal_vs_ceres: %s\n", st.ToString().c_str());
     return 2;
@@ -99,17 +85,23 @@ int main(int argc, char** argv) {
   }
   const double ours_med = Median(ours_s), ceres_med = Median(ceres_s);
   if (json) {
-    std::printf("{\"problem\": \"%s\", \"threads\": %d, \"repeats\": %d,\n", path.c_str(), options.num_threads,
-                repeats);
-    std::printf(
-        " \"ours\": {\"initial_cost\": %.9e, \"final_cost\": %.9e, \"iterations\": %d, \"median_s\": %.6f, "
-        "\"linear_solver\": \"%s\", \"termination\": \"%s\"},\n",
-        ours.initial_cost, ours.final_cost, ours.iterations, ours_med,
-        std::string(LinearSolverTypeName(ours.linear_solver_used)).c_str(),
-        std::string(TerminationName(ours.termination)).c_str());
-    std::printf(" \"ceres\": {\"initial_cost\": %.9e, \"final_cost\": %.9e, \"iterations\": %d, \"median_s\": %.6f},\n",
-                theirs.initial_cost, theirs.final_cost, theirs.iterations, ceres_med);
-    std::printf(" \"time_ratio\": %.4f}\n", ours_med / ceres_med);
+    const nlohmann::json j = {{"problem", path},
+                              {"threads", options.num_threads},
+                              {"repeats", repeats},
+                              {"ours",
+                               {{"initial_cost", ours.initial_cost},
+                                {"final_cost", ours.final_cost},
+                                {"iterations", ours.iterations},
+                                {"median_s", ours_med},
+                                {"linear_solver", LinearSolverTypeName(ours.linear_solver_used)},
+                                {"termination", TerminationName(ours.termination)}}},
+                              {"ceres",
+                               {{"initial_cost", theirs.initial_cost},
+                                {"final_cost", theirs.final_cost},
+                                {"iterations", theirs.iterations},
+                                {"median_s", ceres_med}}},
+                              {"time_ratio", ours_med / ceres_med}};
+    std::printf("%s\n", j.dump(1).c_str());
     return 0;
   }
   std::printf("problem      %s (%zu cameras, %zu points, %zu observations), %d threads, %d repeats\n", path.c_str(),

@@ -7,30 +7,19 @@
 // Sequences already rendered under OUT/<name>/sequence are reused (delete them to re-render). Each run writes its
 // outputs to OUT/<name>/run_t<threads>/ (stats.json there holds every figure of the table).
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "runtime/slam/run.h"
+#include "bench/bench_cli.h"
 #include "runtime/io/tum.h"
+#include "runtime/slam/run.h"
 #include "runtime/synth/synthesize.h"
 
 namespace {
-
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
 
 // Seconds from the first frame until the camera has moved 5 cm or turned 2 degrees: before that nothing can
 // initialise (V1_01_easy stands still for its first ~5.5 s).
@@ -46,31 +35,26 @@ double MotionStartS(const std::filesystem::path& gt_cam) {
   return 0.0;
 }
 
-int Usage() {
-  std::fprintf(stderr,
-               "usage: slam_sequences --gt-dir DIR --textures DIR --out DIR [--sequences A,B,...] [--threads 1,2]\n");
-  return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   std::filesystem::path gt_dir, textures, out = "out/slam_bench";
   std::vector<std::string> sequences = {"V1_01_easy", "V1_02_medium", "MH_01_easy", "MH_04_difficult",
                                         "V2_02_medium"};
-  std::vector<std::string> threads = {"1", "2"};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (i + 1 >= argc) return Usage();
-    const std::string v = argv[++i];
-    if (a == "--gt-dir") gt_dir = v;
-    else if (a == "--textures") textures = v;
-    else if (a == "--out") out = v;
-    else if (a == "--sequences") sequences = Split(v);
-    else if (a == "--threads") threads = Split(v);
-    else return Usage();
-  }
-  if (gt_dir.empty() || textures.empty()) return Usage();
+  std::vector<int> threads = {1, 2};
+  CLI::App app("Renders full-length synthetic sequences along EuRoC trajectories and runs SLAM on each.",
+               "slam_sequences");
+  app.add_option("--gt-dir", gt_dir, "EuRoC ground truths (NAME.txt) and cam0_sensor.yaml")->required();
+  app.add_option("--textures", textures, "photographs to texture the scenes with")->required();
+  app.add_option("--out", out, "output folder")->capture_default_str();
+  app.add_option("--sequences", sequences, "comma-separated names of --gt-dir's trajectories")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--threads", threads, "comma-separated thread counts to run each sequence with")
+      ->delimiter(',')
+      ->check(CLI::IsMember({1, 2}))
+      ->capture_default_str();
+  if (const std::optional<int> exit_code = attslam::bench::ParseCommandLine(app, argc, argv)) return *exit_code;
 
   std::printf("| sequence | threads | frames | init at s (after motion start) | tracked after init | resets | "
               "keyframes | map points | ATE RMSE m | mean ms | median ms | p90 ms | p99 ms | max ms | orb | matching | "
@@ -95,12 +79,12 @@ int main(int argc, char** argv) {
         continue;
       }
     }
-    for (const std::string& t : threads) {
+    for (const int t : threads) {
       attslam::slam::RunOptions ro;
       ro.sequence = seq;
-      ro.out = out / name / ("run_t" + t);
-      ro.threads = std::atoi(t.c_str());
-      std::fprintf(stderr, "running %s with %s thread(s) ...\n", name.c_str(), t.c_str());
+      ro.out = out / name / ("run_t" + std::to_string(t));
+      ro.threads = t;
+      std::fprintf(stderr, "running %s with %d thread(s) ...\n", name.c_str(), t);
       auto r = attslam::slam::RunSequence(ro);
       if (!r.ok()) {
         std::fprintf(stderr, "%s: %s\n", name.c_str(), r.status().ToString().c_str());
@@ -111,16 +95,16 @@ int main(int argc, char** argv) {
       const auto& tt = j["tracking_time_ms"];
       const auto& st = j["stage_time_ms"];
       const double ate = j.contains("ate") && j["ate"].contains("rmse_m") ? j["ate"]["rmse_m"].get<double>() : -1.0;
-      std::printf("| %s | %s | %lld | %.2f | %.1f %% | %d | %d | %d | %.4f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | "
-                  "%.2f | %.2f | %.3f | %.2f |\n",
-                  name.c_str(), t.c_str(), static_cast<long long>(r->frames),
-                  j["initialized_at_s"].get<double>() - MotionStartS(seq / "groundtruth_cam0.txt"),
-                  100.0 * r->tracked_ratio_after_init, r->resets, r->keyframes, r->map_points, ate,
-                  tt["mean"].get<double>(), tt["median"].get<double>(), tt["p90"].get<double>(),
-                  tt["p99"].get<double>(), tt["max"].get<double>(), st["orb"]["mean"].get<double>(),
-                  st["matching"]["mean"].get<double>(), st["pose_optimization"]["mean"].get<double>(),
-                  st["keyframe_decision"]["mean"].get<double>(),
-                  st["mapping_on_tracking_thread"]["mean"].get<double>());
+      std::printf(
+          "| %s | %d | %lld | %.2f | %.1f %% | %d | %d | %d | %.4f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | "
+          "%.2f | %.2f | %.3f | %.2f |\n",
+          name.c_str(), t, static_cast<long long>(r->frames),
+          j["initialized_at_s"].get<double>() - MotionStartS(seq / "groundtruth_cam0.txt"),
+          100.0 * r->tracked_ratio_after_init, r->resets, r->keyframes, r->map_points, ate, tt["mean"].get<double>(),
+          tt["median"].get<double>(), tt["p90"].get<double>(), tt["p99"].get<double>(), tt["max"].get<double>(),
+          st["orb"]["mean"].get<double>(), st["matching"]["mean"].get<double>(),
+          st["pose_optimization"]["mean"].get<double>(), st["keyframe_decision"]["mean"].get<double>(),
+          st["mapping_on_tracking_thread"]["mean"].get<double>());
       std::fflush(stdout);
     }
   }
