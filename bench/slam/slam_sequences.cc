@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threads", threads, "comma-separated thread counts to run each sequence with")
       ->delimiter(',')
-      ->check(CLI::IsMember({1, 2}))
+      ->check(CLI::Range(1, 2))
       ->capture_default_str();
   if (const std::optional<int> exit_code = attslam::bench::ParseCommandLine(app, argc, argv)) return *exit_code;
 
