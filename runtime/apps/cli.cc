@@ -75,7 +75,7 @@ CLI::Validator ExpectInteger() {
   return CLI::Validator(
       [](std::string& value) {
         // Decimal digits without a leading zero, so that CLI11's base-detecting conversion reads them as decimal;
-        // from_chars rejects what overflows 64 bits (CLI11's strtoll would clamp it to the largest value).
+        // from_chars rejects what overflows 64 bits (CLI11's conversion would clamp it to the largest value).
         std::string_view digits = value;
         const bool plus = !digits.empty() && digits.front() == '+';
         if (plus) digits.remove_prefix(1);

@@ -46,7 +46,7 @@ std::optional<int> ParseCommandLine(CLI::App& app, const CommandText& text, cons
 
 // Checks for numeric option values, so a malformed value is reported as "--NAME: expected ..., got 'x'" (CLI11
 // prefixes the option's name) before CLI11 converts it. ExpectInteger accepts decimal integers only: CLI11 reads
-// integers with base detection (strtoll base 0), so "010" would silently be 8 and "0x10" 16.
+// integers with C base detection (base 0), so "010" would silently be 8 and "0x10" 16.
 CLI::Validator ExpectNumber();
 CLI::Validator ExpectInteger();
 
