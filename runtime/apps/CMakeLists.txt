@@ -10,7 +10,9 @@ attslam_add_layer(apps
     cmd_ba.cc
     cmd_run.cc
     cmd_model.cc
+    cmd_model_score.cc
   LAYERS eval frontend io saliency slam synth
+  PUBLIC_LIBS CLI11::CLI11
   PRIVATE_LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(attslam_apps PRIVATE
   ATTSLAM_VERSION="${PROJECT_VERSION}" ATTSLAM_BUILD_TYPE="$<IF:$<CONFIG:>,unknown,$<CONFIG>>")

@@ -8,7 +8,7 @@ attslam_add_layer(io
     kitti.cc
     sequence.cc
     settings.cc
-    simple_yaml.cc
     text_file.cc
     tum.cc
-  LAYERS core)
+  LAYERS core
+  PRIVATE_LIBS yaml-cpp)
