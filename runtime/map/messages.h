@@ -1,6 +1,6 @@
-// The typed messages tracking sends to mapping over the keyframe queue (pipeline/spsc_queue.h). Tracking never
-// touches the Map: everything mapping needs to add to it travels here, and what tracking needs back comes as a
-// LocalMapSnapshot.
+// The typed messages between tracking and mapping (pipeline/stage_port.h). Tracking never touches the Map:
+// everything mapping needs to add to it travels down in a MappingMessage; what tracking needs back comes as a
+// LocalMapSnapshot and, after every message mapping has handled, a MappingReply.
 #pragma once
 
 #include <cstdint>
@@ -52,5 +52,12 @@ struct ResetMessage {
 struct EndOfStreamMessage {};
 
 using MappingMessage = std::variant<InitialMapMessage, NewKeyFrameMessage, ResetMessage, EndOfStreamMessage>;
+
+// Mapping -> tracking, one after every MappingMessage mapping has handled (the pipeline's runner sends it, after
+// any snapshot that message produced has been published): how many messages mapping has handled in all. Mapping
+// is idle, and accepts a keyframe (ORB-SLAM's AcceptKeyFrames), when tracking has a reply to every message it sent.
+struct MappingReply {
+  std::uint64_t processed = 0;
+};
 
 }  // namespace attslam::map
