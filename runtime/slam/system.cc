@@ -1,13 +1,11 @@
 #include "runtime/slam/system.h"
 
-#include <atomic>
 #include <optional>
 #include <string>
-#include <thread>
+#include <utility>
 
-#include "runtime/pipeline/snapshot_mailbox.h"
-#include "runtime/pipeline/spsc_queue.h"
-#include "runtime/pipeline/stage_thread.h"
+#include "runtime/pipeline/synchronous_link.h"
+#include "runtime/pipeline/threaded_link.h"
 
 namespace attslam::slam {
 
@@ -22,98 +20,36 @@ Status SystemOptions::Validate() const {
   return Status::Ok();
 }
 
-// Synchronous: mapping runs inside Send, on the caller's thread; the snapshot is handed over directly.
-class System::SyncLink final : public tracking::MappingLink {
- public:
-  SyncLink(const mapping::LocalMapperOptions& options, const Camera& camera, const frontend::ScalePyramid& pyramid,
-           kernels::Isa isa)
-      : mapper_(options, camera, pyramid, isa,
-                [this](std::shared_ptr<const map::LocalMapSnapshot> s) { latest_ = std::move(s); }, nullptr) {}
+using MappingMessage = map::MappingMessage;
+using MappingReply = map::MappingReply;
+using Snapshot = map::LocalMapSnapshot;
 
-  void Send(map::MappingMessage message) override { mapper_.Process(std::move(message), false); }
-  bool TakeSnapshot(std::shared_ptr<const map::LocalMapSnapshot>* current) override {
-    if (latest_ == nullptr) return false;
-    *current = std::move(latest_);  // leaves latest_ empty
-    return true;
-  }
-  bool AcceptsKeyFrames() const override { return true; }
-  void InterruptBundleAdjustment() override {}
-  void WaitUntilProcessed() override {}
+// Synchronous: mapping runs inside the link's Send, on the caller's thread. Nothing can interrupt its BA
+// (tracking is waiting in Send), so the mapper gets no flag.
+struct System::SyncPipeline {
+  SyncPipeline(const mapping::LocalMapperOptions& options, const Camera& camera,
+               const frontend::ScalePyramid& pyramid, kernels::Isa isa)
+      : link([this](MappingMessage&& message, bool more_pending) { mapper.Process(std::move(message), more_pending); }),
+        mapper(options, camera, pyramid, isa,
+               [this](std::shared_ptr<const Snapshot> s) { link.Publish(std::move(s)); }, nullptr) {}
 
-  mapping::LocalMapper& mapper() { return mapper_; }
-
- private:
-  mapping::LocalMapper mapper_;
-  std::shared_ptr<const map::LocalMapSnapshot> latest_;
+  pipeline::SynchronousLink<MappingMessage, MappingReply, Snapshot> link;
+  mapping::LocalMapper mapper;
 };
 
-// Threaded: keyframe messages through an SPSC queue to the mapping thread; snapshots back through the mailbox.
-class System::ThreadedLink final : public tracking::MappingLink {
- public:
-  ThreadedLink(const mapping::LocalMapperOptions& options, const Camera& camera,
-               const frontend::ScalePyramid& pyramid, kernels::Isa isa, int queue_capacity)
-      : queue_(static_cast<std::size_t>(queue_capacity)),
-        mapper_(options, camera, pyramid, isa,
-                [this](std::shared_ptr<const map::LocalMapSnapshot> s) { mailbox_.Publish(std::move(s)); },
-                &ba_interrupt_) {}
+// Threaded: mapping on the link's stage thread; the link's InterruptFlag goes to both stages.
+struct System::ThreadedPipeline {
+  ThreadedPipeline(const mapping::LocalMapperOptions& options, const Camera& camera,
+                   const frontend::ScalePyramid& pyramid, kernels::Isa isa, int queue_capacity)
+      : link(static_cast<std::size_t>(queue_capacity),
+             [this](MappingMessage&& message, bool more_pending) { mapper.Process(std::move(message), more_pending); }),
+        mapper(options, camera, pyramid, isa,
+               [this](std::shared_ptr<const Snapshot> s) { link.Publish(std::move(s)); }, &link.interrupt()) {}
+  // The stage thread calls into mapper, which is destroyed before link: stop the thread first.
+  ~ThreadedPipeline() { link.Stop(); }
 
-  Status Start(std::optional<int> core) {
-    Result<pipeline::StageThread> thread =
-        pipeline::StageThread::Start("attslam-mapping", core, [this](std::stop_token) { Run(); });
-    if (!thread.ok()) return thread.status();
-    thread_.emplace(std::move(*thread));
-    return Status::Ok();
-  }
-
-  void Stop() {
-    if (!thread_) return;
-    queue_.Close();
-    thread_->Join();
-    thread_.reset();
-  }
-
-  void Send(map::MappingMessage message) override {
-    ++sent_;
-    queue_.Push(std::move(message));
-  }
-  bool TakeSnapshot(std::shared_ptr<const map::LocalMapSnapshot>* current) override {
-    return mailbox_.TakeLatest(current);
-  }
-  bool AcceptsKeyFrames() const override { return idle_.load(std::memory_order_acquire); }
-  void InterruptBundleAdjustment() override { ba_interrupt_.Raise(); }
-  void WaitUntilProcessed() override {
-    // The one wait on the tracking path: after initialisation, for the map mapping builds from it. Mapping
-    // publishes before it counts a message as processed, so the snapshot is in the mailbox when this returns.
-    for (;;) {
-      const std::uint64_t done = processed_.load(std::memory_order_acquire);
-      if (done >= sent_) return;
-      processed_.wait(done, std::memory_order_acquire);
-    }
-  }
-
-  mapping::LocalMapper& mapper() { return mapper_; }
-
- private:
-  void Run() {
-    map::MappingMessage message;
-    while (queue_.Pop(&message)) {
-      idle_.store(false, std::memory_order_release);
-      mapper_.Process(std::move(message), queue_.size_approx() > 0);
-      if (queue_.size_approx() == 0) idle_.store(true, std::memory_order_release);
-      processed_.fetch_add(1, std::memory_order_release);
-      processed_.notify_all();
-    }
-    idle_.store(true, std::memory_order_release);
-  }
-
-  pipeline::SpscQueue<map::MappingMessage> queue_;
-  pipeline::SnapshotMailbox<map::LocalMapSnapshot> mailbox_;
-  pipeline::InterruptFlag ba_interrupt_;  // before mapper_, which holds a pointer to it
-  mapping::LocalMapper mapper_;
-  std::atomic<bool> idle_{true};
-  std::uint64_t sent_ = 0;  // tracking thread only
-  std::atomic<std::uint64_t> processed_{0};
-  std::optional<pipeline::StageThread> thread_;
+  pipeline::ThreadedLink<MappingMessage, MappingReply, Snapshot> link;
+  mapping::LocalMapper mapper;
 };
 
 Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, const Camera& camera) {
@@ -122,17 +58,20 @@ Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, con
   const frontend::ScalePyramid pyramid =
       frontend::ScalePyramid::Make(options.tracking.orb.levels, options.tracking.orb.scale_factor);
   std::unique_ptr<System> system(new System());
+  tracking::MappingPort* port = nullptr;
+  pipeline::InterruptFlag* ba_interrupt = nullptr;
   if (options.threads == 1) {
-    auto link = std::make_unique<SyncLink>(options.mapping, camera, pyramid, isa);
-    system->mapper_ = &link->mapper();
-    system->link_ = std::move(link);
+    system->sync_ = std::make_unique<SyncPipeline>(options.mapping, camera, pyramid, isa);
+    port = &system->sync_->link;
   } else {
-    auto link = std::make_unique<ThreadedLink>(options.mapping, camera, pyramid, isa, options.queue_capacity);
-    ATTSLAM_RETURN_IF_ERROR(link->Start(options.pin_cores ? std::optional<int>(1) : std::nullopt));
-    system->mapper_ = &link->mapper();
-    system->link_ = std::move(link);
+    system->threaded_ =
+        std::make_unique<ThreadedPipeline>(options.mapping, camera, pyramid, isa, options.queue_capacity);
+    ATTSLAM_RETURN_IF_ERROR(
+        system->threaded_->link.Start("attslam-mapping", options.pin_cores ? std::optional<int>(1) : std::nullopt));
+    port = &system->threaded_->link;
+    ba_interrupt = &system->threaded_->link.interrupt();
   }
-  ATTSLAM_ASSIGN_OR_RETURN(system->tracker_, tracking::Tracker::Create(options.tracking, camera, system->link_.get()));
+  ATTSLAM_ASSIGN_OR_RETURN(system->tracker_, tracking::Tracker::Create(options.tracking, camera, port, ba_interrupt));
   return system;
 }
 
@@ -146,12 +85,13 @@ Result<tracking::FrameResult> System::ProcessFrame(const cv::Mat& image, std::in
 void System::Finish() {
   if (finished_) return;
   finished_ = true;
-  if (auto* threaded = dynamic_cast<ThreadedLink*>(link_.get())) threaded->Stop();
+  if (threaded_) threaded_->link.Stop();
 }
 
-std::vector<mapping::KeyFrameRecord> System::KeyFrames() const { return mapper_->KeyFrames(); }
-const mapping::MappingStats& System::mapping_stats() const { return mapper_->stats(); }
-int System::map_points() const { return mapper_->map_points(); }
+const mapping::LocalMapper& System::mapper() const { return sync_ ? sync_->mapper : threaded_->mapper; }
+std::vector<mapping::KeyFrameRecord> System::KeyFrames() const { return mapper().KeyFrames(); }
+const mapping::MappingStats& System::mapping_stats() const { return mapper().stats(); }
+int System::map_points() const { return mapper().map_points(); }
 int System::resets() const { return tracker_->resets(); }
 
 }  // namespace attslam::slam

@@ -1,13 +1,16 @@
-// The SLAM system: tracking and local mapping as two stages joined by a bounded keyframe queue and a snapshot
-// mailbox (pipeline/), in one of two modes:
+// The SLAM system: tracking and local mapping as two stages joined by messages only (pipeline/stage_port.h):
+// MappingMessages down, a MappingReply after each one handled and LocalMapSnapshots back. One of two pipelines:
 //
-//   synchronous (threads = 1)  mapping runs inside the tracking call that produced the keyframe. Deterministic:
-//                              the same input gives the same output, bit for bit. What tests use, and the
-//                              single-core figure.
-//   threaded (threads = 2)     tracking on the caller's thread, mapping on its own (pinned to core 1 when
-//                              pin_cores). Tracking never waits for mapping except for the snapshot of a freshly
-//                              initialised map; a keyframe wanted while mapping is busy is not inserted (ORB-SLAM's
-//                              monocular rule) and local BA is asked to stop early.
+//   synchronous (threads = 1)  pipeline::SynchronousLink: mapping runs inside the tracking call that produced the
+//                              message. Deterministic: the same input gives the same output, bit for bit. What
+//                              tests use, and the single-core figure.
+//   threaded (threads = 2)     pipeline::ThreadedLink: tracking on the caller's thread, mapping on its own (pinned
+//                              to core 1 when pin_cores) behind a bounded message queue, a reply queue and a
+//                              snapshot mailbox. Tracking never waits for mapping except for the snapshot of a
+//                              freshly initialised map; a keyframe wanted while mapping is busy is not inserted
+//                              (ORB-SLAM's monocular rule) and local BA is asked to stop early through the link's
+//                              InterruptFlag.
+// The System owns the pipeline, the pipeline owns mapping, and tracking holds only its port.
 //
 // Where the next stages attach: saliency fills KeyFrameData::weights between tracking and mapping (a stage on
 // the keyframe queue); loop closing takes keyframes from mapping through a second queue and, once a loop is
@@ -52,15 +55,16 @@ class System {
   int resets() const;
 
  private:
-  class SyncLink;
-  class ThreadedLink;
+  struct SyncPipeline;
+  struct ThreadedPipeline;
   System() = default;
+  const mapping::LocalMapper& mapper() const;
 
-  std::unique_ptr<tracking::MappingLink> link_;
-  std::unique_ptr<tracking::Tracker> tracker_;
+  // Exactly one of the two, for the life of the System; each holds its link and the LocalMapper behind it.
+  std::unique_ptr<SyncPipeline> sync_;
+  std::unique_ptr<ThreadedPipeline> threaded_;
+  std::unique_ptr<tracking::Tracker> tracker_;  // after the pipelines: destroyed first
   bool finished_ = false;
-  // Mapping lives inside the link (its thread owns it in threaded mode).
-  mapping::LocalMapper* mapper_ = nullptr;
 };
 
 }  // namespace attslam::slam

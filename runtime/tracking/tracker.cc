@@ -1,21 +1,12 @@
 #include "runtime/tracking/tracker.h"
 
 #include <algorithm>
-#include <cmath>
 #include <string>
+#include <utility>
 
 #include "runtime/core/stopwatch.h"
 
 namespace attslam::tracking {
-
-std::string_view TrackingStateName(TrackingState state) {
-  switch (state) {
-    case TrackingState::kNotInitialized: return "not_initialized";
-    case TrackingState::kOk: return "ok";
-    case TrackingState::kLost: return "lost";
-  }
-  return "unknown";
-}
 
 Status TrackerOptions::Validate() const {
   ATTSLAM_RETURN_IF_ERROR(orb.Validate());
@@ -37,21 +28,23 @@ Status TrackerOptions::Validate() const {
   return Status::Ok();
 }
 
-void Tracker::Frame::ClearMatches() {
-  point_slot.assign(features.size(), -1);
-  outlier.assign(features.size(), 0);
+namespace {
+
+TwoViewInitializerOptions InitializerOptions(const TrackerOptions& options) {
+  TwoViewInitializerOptions o;
+  o.min_features = options.init_min_features;
+  o.min_matches = options.init_min_matches;
+  o.search_window = options.init_search_window;
+  o.two_view = options.two_view;
+  return o;
 }
 
-int Tracker::Frame::NumMatches() const {
-  int n = 0;
-  for (std::size_t i = 0; i < point_slot.size(); ++i) n += point_slot[i] >= 0 && !outlier[i];
-  return n;
-}
+}  // namespace
 
 Result<std::unique_ptr<Tracker>> Tracker::Create(const TrackerOptions& options, const Camera& camera,
-                                                 MappingLink* link) {
+                                                 MappingPort* port, pipeline::InterruptFlag* ba_interrupt) {
   ATTSLAM_RETURN_IF_ERROR(options.Validate());
-  ATTSLAM_CHECK(link != nullptr);
+  ATTSLAM_CHECK(port != nullptr);
   ATTSLAM_ASSIGN_OR_RETURN(std::unique_ptr<frontend::FeatureExtractor> extractor,
                            frontend::FeatureExtractor::Create(options.orb, camera));
   OrbOptions init_orb = options.orb;
@@ -59,19 +52,22 @@ Result<std::unique_ptr<Tracker>> Tracker::Create(const TrackerOptions& options, 
   ATTSLAM_ASSIGN_OR_RETURN(std::unique_ptr<frontend::FeatureExtractor> init_extractor,
                            frontend::FeatureExtractor::Create(init_orb, camera));
   return std::unique_ptr<Tracker>(
-      new Tracker(options, camera, link, std::move(extractor), std::move(init_extractor)));
+      new Tracker(options, camera, port, ba_interrupt, std::move(extractor), std::move(init_extractor)));
 }
 
-Tracker::Tracker(const TrackerOptions& options, const Camera& camera, MappingLink* link,
-                 std::unique_ptr<frontend::FeatureExtractor> extractor,
+Tracker::Tracker(const TrackerOptions& options, const Camera& camera, MappingPort* port,
+                 pipeline::InterruptFlag* ba_interrupt, std::unique_ptr<frontend::FeatureExtractor> extractor,
                  std::unique_ptr<frontend::FeatureExtractor> init_extractor)
     : options_(options),
-      camera_(camera),
-      link_(link),
       extractor_(std::move(extractor)),
       init_extractor_(std::move(init_extractor)),
-      matcher_(kernels::orb::SelectHammingKernels(extractor_->isa())),
-      keyframe_decision_(options.keyframes) {}
+      mapping_(port, ba_interrupt),
+      state_(options.lost_frames_before_reset),
+      initializer_(InitializerOptions(options), camera.K(), kernels::orb::SelectHammingKernels(extractor_->isa())),
+      matcher_(kernels::orb::SelectHammingKernels(extractor_->isa()),
+               FrameProjector::Make(camera, extractor_->bounds())),
+      refiner_(options.pose, camera),
+      keyframes_(options.keyframes) {}
 
 Tracker::~Tracker() = default;
 
@@ -83,174 +79,211 @@ Result<FrameResult> Tracker::Track(const cv::Mat& image, std::int64_t index, Tim
   current_.index = index;
   current_.stamp = stamp;
   frontend::FeatureExtractor& extractor =
-      state_ == TrackingState::kNotInitialized ? *init_extractor_ : *extractor_;
+      state_.state() == TrackingState::kNotInitialized ? *init_extractor_ : *extractor_;
   ATTSLAM_RETURN_IF_ERROR(extractor.Extract(image, &current_.features));
   current_.ClearMatches();
+  current_.weights.assign(current_.features.size(), 1.0f);  // the ORB-SLAM baseline; saliency plugs in here
   result.timings.orb_ms = MsSince(t0);
 
   TakeNewSnapshot();
 
-  if (state_ == TrackingState::kNotInitialized) {
+  if (state_.state() == TrackingState::kNotInitialized) {
     Initialize(&result);
+  } else if (TrackPose(&result)) {
+    Tracked(&result);
   } else {
-    bool ok = false;
-    if (state_ == TrackingState::kOk) {
-      if (has_velocity_) {
-        ok = TrackWithMotionModel(&result);
-        if (ok) result.method = "motion";
-      }
-      if (!ok) {
-        ok = TrackReferenceKeyFrame(options_.reference_search_radius, &result);
-        if (ok) result.method = "reference";
-      }
-    } else {
-      ok = TrackReferenceKeyFrame(options_.lost_search_radius, &result);
-      if (ok) result.method = "recovery";
-    }
-    if (ok) ok = TrackLocalMap(&result);
-    if (ok) {
-      if (state_ == TrackingState::kLost) {
-        result.recovered_here = true;
-        last_recovery_frame_ = index;
-      }
-      state_ = TrackingState::kOk;
-      lost_frames_ = 0;
-      if (last_valid_) {
-        velocity_ = current_.T_c_w * last_.T_c_w.inverse();
-        has_velocity_ = true;
-      }
-      result.tracked = true;
-      result.T_c_w = current_.T_c_w;
-      current_.StoreIds(*snapshot_);
-      const int ref_slot = ReferenceKeyFrameSlot();
-      if (ref_slot >= 0) {
-        result.reference_kf = snapshot_->keyframes[ref_slot].id;
-        result.T_c_r = current_.T_c_w * snapshot_->keyframes[ref_slot].T_c_w.inverse();
-      }
-      const SteadyClock::time_point tk = SteadyClock::now();
-      MaybeInsertKeyFrame(&result);
-      result.timings.keyframe_ms = MsSince(tk) - result.timings.mapping_ms;
-      if (result.keyframe) {
-        result.reference_kf = reference_kf_;  // the keyframe this frame just became
-        result.T_c_r = SE3d();
-      }
-    } else {
-      result.method = "";
-      has_velocity_ = false;
-      if (state_ == TrackingState::kOk) lost_frames_ = 0;
-      state_ = TrackingState::kLost;
-      ++lost_frames_;
-      const int map_keyframes = snapshot_ ? snapshot_->map_keyframes : 0;
-      if (lost_frames_ >= options_.lost_frames_before_reset || map_keyframes <= 5) Reset(&result);
-    }
+    Lost(&result);
   }
-  // The last frame keeps its pose when tracking fails (the recovery search starts from it), but not its matches.
   if (result.tracked || result.initialized_here) {
     std::swap(last_, current_);
     last_valid_ = true;
-  } else if (state_ != TrackingState::kLost) {
+  } else if (state_.state() != TrackingState::kLost) {
     last_valid_ = false;
   }
-  result.state = state_;
-  result.map_id = map_id_;
+  result.state = state_.state();
+  result.map_id = state_.map_id();
   result.timings.total_ms = MsSince(t0);
   return result;
 }
 
 void Tracker::TakeNewSnapshot() {
-  if (!link_->TakeSnapshot(&snapshot_)) return;
-  const std::size_t n = snapshot_->points.size();
-  visible_.assign(n, 0);
-  found_.assign(n, 0);
-  point_mark_.assign(n, 0);
-  keyframe_votes_.assign(snapshot_->keyframes.size(), 0);
-  // The last frame's matches refer to the previous snapshot's slots: carry them over by point id. Points the
-  // new snapshot does not hold (culled, merged, or out of the local window) are dropped.
-  if (!last_valid_ || snapshot_->map_id != map_id_) return;
-  for (std::size_t i = 0; i < last_.point_slot.size(); ++i) {
-    if (last_.point_slot[i] < 0) continue;
-    last_.point_slot[i] = snapshot_->PointSlot(last_.point_id[i]);
+  if (!local_map_.Refresh([this](std::shared_ptr<const map::LocalMapSnapshot>* s) {
+        return mapping_.TakeSnapshot(s);
+      })) {
+    return;
+  }
+  // The last frame's matches refer to the previous snapshot's slots: carry them over by point id.
+  if (!last_valid_ || local_map_.snapshot()->map_id != state_.map_id()) return;
+  last_.CarryMatches(*local_map_.snapshot());
+}
+
+void Tracker::Initialize(FrameResult* result) {
+  map::InitialMapMessage message;
+  InitTimings timings;
+  const InitStep step = initializer_.Add(current_, state_.map_id(), &keyframe_ids_, &message, &timings);
+  result->timings.matching_ms = timings.matching_ms;
+  result->timings.pose_ms += timings.solve_ms;
+  if (step != InitStep::kMapMade) return;
+
+  const map::KeyFrameId kf2_id = message.kf2->id;
+  const SteadyClock::time_point ts = SteadyClock::now();
+  mapping_.Send(std::move(message));
+  mapping_.AwaitSent();
+  result->timings.mapping_ms += MsSince(ts);
+  TakeNewSnapshot();
+  const map::LocalMapSnapshot* snapshot = local_map_.snapshot();
+  const int slot = snapshot && snapshot->map_id == state_.map_id() ? snapshot->KeyFrameSlot(kf2_id) : -1;
+  if (slot < 0) return;  // mapping found too few points after the initial BA and dropped the map
+
+  const map::SnapshotKeyFrame& kf = snapshot->keyframes[slot];
+  current_.T_c_w = kf.T_c_w;
+  current_.point_slot = kf.point_slot;
+  current_.outlier.assign(current_.point_slot.size(), 0);
+  current_.StoreIds(*snapshot);
+  keyframes_.KeyFrameMade(current_.index, kf.id);
+  state_.OnInitialized();
+  motion_.Invalidate();
+  result->initialized_here = true;
+  result->tracked = true;
+  result->keyframe = true;
+  result->method = "init";
+  result->T_c_w = current_.T_c_w;
+  result->reference_kf = kf.id;
+  result->matches = current_.NumMatches();
+}
+
+bool Tracker::TrackPose(FrameResult* result) {
+  bool ok = false;
+  for (const PoseSearch search : state_.Searches(motion_.valid())) {
+    ok = RunSearch(search, result);
+    if (ok) {
+      result->method = PoseSearchName(search);
+      break;
+    }
+  }
+  return ok && TrackLocalMap(result);
+}
+
+bool Tracker::RunSearch(PoseSearch search, FrameResult* result) {
+  switch (search) {
+    case PoseSearch::kMotionModel: return TrackWithMotionModel(result);
+    case PoseSearch::kReferenceKeyFrame: return TrackReferenceKeyFrame(options_.reference_search_radius, result);
+    case PoseSearch::kRecovery: return TrackReferenceKeyFrame(options_.lost_search_radius, result);
+  }
+  return false;
+}
+
+bool Tracker::TrackWithMotionModel(FrameResult* result) {
+  const map::LocalMapSnapshot* snapshot = local_map_.snapshot();
+  if (!last_valid_ || snapshot == nullptr) return false;
+  const SteadyClock::time_point tm = SteadyClock::now();
+  current_.T_c_w = motion_.Predict(last_.T_c_w);
+  const int matches = matcher_.MatchLastFrame(last_, *snapshot, extractor_->pyramid(), options_.motion_search_radius,
+                                              options_.motion_min_matches, &current_);
+  result->timings.matching_ms += MsSince(tm);
+  if (matches < options_.motion_min_matches) return false;
+  return RefinePose(result) >= options_.min_inliers_after_pose;
+}
+
+bool Tracker::TrackReferenceKeyFrame(double radius, FrameResult* result) {
+  const int slot = ReferenceKeyFrameSlot();
+  if (slot < 0) return false;
+  const SteadyClock::time_point tm = SteadyClock::now();
+  // Without a motion model the best guess is the last pose; the window is wide enough for the motion a
+  // failed motion model implies.
+  current_.T_c_w = last_.T_c_w;
+  const map::LocalMapSnapshot& snapshot = *local_map_.snapshot();
+  const int matches = matcher_.MatchKeyFrame(snapshot.keyframes[slot], snapshot, radius, &current_);
+  result->timings.matching_ms += MsSince(tm);
+  if (matches < options_.reference_min_matches) return false;
+  return RefinePose(result) >= options_.min_inliers_after_pose;
+}
+
+int Tracker::RefinePose(FrameResult* result) {
+  const SteadyClock::time_point tp = SteadyClock::now();
+  const int inliers =
+      refiner_.Refine(*local_map_.snapshot(), extractor_->pyramid(), current_.weights, &current_);
+  result->timings.pose_ms += MsSince(tp);
+  result->matches = inliers;
+  return inliers;
+}
+
+bool Tracker::TrackLocalMap(FrameResult* result) {
+  const SteadyClock::time_point tm = SteadyClock::now();
+  const int best = local_map_.SelectKeyFrames(current_);
+  if (best < 0) {
+    result->timings.matching_ms += MsSince(tm);
+    return false;
+  }
+  keyframes_.set_reference(local_map_.snapshot()->keyframes[best].id);
+  const bool after_recovery = current_.index < state_.last_recovery_frame() + 2;
+  result->local_map_points =
+      local_map_.ProjectPoints(current_, matcher_.projector(), extractor_->pyramid(), after_recovery);
+  matcher_.MatchMore(local_map_.refs(), local_map_.ref_slots(), &current_);
+  result->timings.matching_ms += MsSince(tm);
+
+  const int inliers = RefinePose(result);
+  local_map_.CountFound(current_);
+  // ORB-SLAM asks for 50 inliers in the frames right after a recovery, 30 otherwise.
+  const int needed = current_.index < state_.last_recovery_frame() + options_.keyframes.max_frames
+                         ? std::max(50, options_.local_map_min_inliers)
+                         : options_.local_map_min_inliers;
+  return inliers >= needed;
+}
+
+void Tracker::Tracked(FrameResult* result) {
+  if (state_.OnTracked(current_.index)) result->recovered_here = true;
+  if (last_valid_) motion_.Update(current_.T_c_w, last_.T_c_w);
+  result->tracked = true;
+  result->T_c_w = current_.T_c_w;
+  const map::LocalMapSnapshot& snapshot = *local_map_.snapshot();
+  current_.StoreIds(snapshot);
+  const int ref_slot = ReferenceKeyFrameSlot();
+  if (ref_slot >= 0) {
+    result->reference_kf = snapshot.keyframes[ref_slot].id;
+    result->T_c_r = current_.T_c_w * snapshot.keyframes[ref_slot].T_c_w.inverse();
+  }
+  const SteadyClock::time_point tk = SteadyClock::now();
+  MaybeInsertKeyFrame(result);
+  result->timings.keyframe_ms = MsSince(tk) - result->timings.mapping_ms;
+  if (result->keyframe) {
+    result->reference_kf = keyframes_.reference();  // the keyframe this frame just became
+    result->T_c_r = SE3d();
   }
 }
 
-}  // namespace attslam::tracking
-
-namespace attslam::tracking {
-
-void Tracker::Frame::StoreIds(const map::LocalMapSnapshot& snapshot) {
-  point_id.assign(point_slot.size(), map::kNoId);
-  for (std::size_t i = 0; i < point_slot.size(); ++i) {
-    if (point_slot[i] >= 0 && !outlier[i]) point_id[i] = snapshot.points[point_slot[i]].id;
-  }
+void Tracker::Lost(FrameResult* result) {
+  result->method = "";
+  motion_.Invalidate();
+  const map::LocalMapSnapshot* snapshot = local_map_.snapshot();
+  if (state_.OnLost(snapshot ? snapshot->map_keyframes : 0)) Reset(result);
 }
-
-std::shared_ptr<map::KeyFrameData> Tracker::MakeKeyFrameData(const Frame& frame) {
-  auto data = std::make_shared<map::KeyFrameData>();
-  data->id = next_keyframe_id_++;
-  data->frame_index = frame.index;
-  data->stamp = frame.stamp;
-  data->features = frame.features;
-  data->weights.assign(frame.features.size(), 1.0f);  // baseline; saliency sources replace these (seam)
-  return data;
-}
-
-}  // namespace attslam::tracking
-
-namespace attslam::tracking {
 
 void Tracker::MaybeInsertKeyFrame(FrameResult* result) {
   const int ref_slot = ReferenceKeyFrameSlot();
   if (ref_slot < 0) return;
-  const map::SnapshotKeyFrame& ref = snapshot_->keyframes[ref_slot];
-  KeyFrameInputs in;
-  in.frame_index = current_.index;
-  in.last_keyframe_frame = last_keyframe_frame_;
-  in.last_recovery_frame = last_recovery_frame_;
-  in.map_keyframes = snapshot_->map_keyframes;
-  in.reference_points_2 = ref.points_with_2_observations;
-  in.reference_points_3 = ref.points_with_3_observations;
-  in.inliers = result->matches;
-  in.mapping_idle = link_->AcceptsKeyFrames();
-  in.pose_log_det_covariance = last_pose_result_.covariance_valid ? last_pose_result_.log_det_covariance : 0.0;
-  const KeyFrameVerdict verdict = keyframe_decision_.Decide(in);
-  if (verdict == KeyFrameVerdict::kWantedButMappingBusy) link_->InterruptBundleAdjustment();
+  const map::LocalMapSnapshot& snapshot = *local_map_.snapshot();
+  const KeyFrameVerdict verdict =
+      keyframes_.Decide(current_, snapshot.keyframes[ref_slot], snapshot.map_keyframes, result->matches,
+                        mapping_.AcceptsKeyFrames(), refiner_.last_result(), state_.last_recovery_frame());
+  if (verdict == KeyFrameVerdict::kWantedButMappingBusy) mapping_.InterruptBundleAdjustment();
   if (verdict != KeyFrameVerdict::kInsert) return;
 
-  map::NewKeyFrameMessage message;
-  message.map_id = map_id_;
-  std::shared_ptr<map::KeyFrameData> data = MakeKeyFrameData(current_);
-  const map::KeyFrameId id = data->id;
-  message.data = std::move(data);
-  message.T_c_w = current_.T_c_w;
-  message.point_ids.assign(current_.point_slot.size(), map::kNoId);
-  for (std::size_t k = 0; k < current_.point_slot.size(); ++k) {
-    const int s = current_.point_slot[k];
-    if (s >= 0) message.point_ids[k] = snapshot_->points[s].id;
-  }
-  for (std::size_t s = 0; s < visible_.size(); ++s) {
-    if (visible_[s] == 0 && found_[s] == 0) continue;
-    message.visibility.push_back({snapshot_->points[s].id, visible_[s], found_[s]});
-    visible_[s] = 0;
-    found_[s] = 0;
-  }
+  map::NewKeyFrameMessage message = keyframes_.Insert(state_.map_id(), current_, snapshot, &keyframe_ids_);
+  local_map_.TakeVisibility(&message.visibility);
   const SteadyClock::time_point ts = SteadyClock::now();
-  link_->Send(std::move(message));
+  mapping_.Send(std::move(message));
   result->timings.mapping_ms += MsSince(ts);
-  last_keyframe_frame_ = current_.index;
-  reference_kf_ = id;
   result->keyframe = true;
 }
 
 void Tracker::Reset(FrameResult* result) {
-  ++resets_;
-  ++map_id_;
-  link_->Send(map::ResetMessage{map_id_});
-  state_ = TrackingState::kNotInitialized;
-  init_started_ = false;
-  has_velocity_ = false;
+  state_.OnReset();
+  mapping_.Send(map::ResetMessage{state_.map_id()});
+  initializer_.Restart();
+  motion_.Invalidate();
   last_valid_ = false;
-  lost_frames_ = 0;
-  reference_kf_ = map::kNoId;
+  keyframes_.set_reference(map::kNoId);
   result->reset_here = true;
 }
 

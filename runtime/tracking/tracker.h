@@ -1,21 +1,28 @@
 // Tracking: one frame in, its pose out. ORB-SLAM's Tracking for a monocular camera, reading the map only through
-// the LocalMapSnapshot that mapping publishes.
+// the LocalMapSnapshot that mapping publishes, and reaching mapping only through messages (mapping_client.h).
+//
+// Tracker is the composition of these parts, each with its own tests (tests/tracking):
+//   tracking_state.h        the state machine: not initialised / ok / lost, which searches a frame tries, the
+//                           recovery and reset rules
+//   two_view_initializer.h  the reference frame, its matches, the two-view solve and the InitialMapMessage
+//   motion_model.h          constant velocity: update, prediction, invalidation
+//   snapshot_matcher.h      the searches against the last frame and the reference keyframe, and the matching step
+//                           of the local-map search
+//   local_map.h             local keyframes, frustum/scale/viewing-angle checks, visible/found counters
+//   pose_refinement.h       weighted pose-only optimisation after each search, outliers dropped
+//   keyframe_decision.h     ORB-SLAM's keyframe rules; keyframe_insertion.h: reference keyframe and the message
+//   mapping_client.h        messages down, replies and snapshots back, the BA interrupt flag
 //
 // Per frame (Track):
-//   1. ORB features, undistorted and gridded (frontend/frame_features.h).
+//   1. ORB features, undistorted and gridded (frontend/frame_features.h); per-keypoint weights (1: the seam).
 //   2. The newest snapshot, if mapping published one; the last frame's matches move to it by point id.
 //   3. By state:
-//      not initialised  two-view initialisation against a reference frame (geometry/two_view.h); on success
-//                       the two keyframes and points go to mapping, which answers with the first snapshot.
-//      ok               motion model (constant velocity, projection search of the last frame's points), else
-//                       the reference keyframe (projection search around the last pose with a wide window: the
-//                       bag-of-words search of ORB-SLAM arrives with place recognition); then the local map
-//                       (points of the keyframes covisible with the current matches, projection search with
-//                       viewing-angle and scale checks); weighted pose-only optimisation after each search.
-//      lost             the reference-keyframe search with a wider window, from the last good pose; after
-//                       `lost_frames_before_reset` frames without success (or on a map of at most 5 keyframes)
-//                       the map is given up and initialisation starts over on a new map.
-//   4. The keyframe decision (keyframe_decision.h) and, if positive, a NewKeyFrameMessage.
+//      not initialised  two-view initialisation; on success the two keyframes and points go to mapping, and
+//                       tracking waits for mapping's answer, the first snapshot of the new map.
+//      ok / lost        the state's searches in order until one gives a pose (each refined), then the local
+//                       map (refined again). Tracked: the motion model is updated. Not tracked: lost, and after
+//                       the reset rule the map is given up and initialisation starts over on a new map.
+//   4. The keyframe decision and, if positive, a NewKeyFrameMessage; when mapping is busy, a BA interrupt.
 // Nothing here blocks on mapping except the one wait for the snapshot of a freshly initialised map.
 #pragma once
 
@@ -36,26 +43,17 @@
 #include "runtime/map/messages.h"
 #include "runtime/matching/matcher.h"
 #include "runtime/tracking/keyframe_decision.h"
+#include "runtime/tracking/keyframe_insertion.h"
+#include "runtime/tracking/local_map.h"
+#include "runtime/tracking/mapping_client.h"
+#include "runtime/tracking/motion_model.h"
+#include "runtime/tracking/pose_refinement.h"
+#include "runtime/tracking/snapshot_matcher.h"
+#include "runtime/tracking/tracked_frame.h"
+#include "runtime/tracking/tracking_state.h"
+#include "runtime/tracking/two_view_initializer.h"
 
 namespace attslam::tracking {
-
-enum class TrackingState { kNotInitialized, kOk, kLost };
-std::string_view TrackingStateName(TrackingState state);
-
-// How tracking reaches mapping. The synchronous system runs mapping inside Send; the threaded one queues.
-class MappingLink {
- public:
-  virtual ~MappingLink() = default;
-  virtual void Send(map::MappingMessage message) = 0;
-  // Replaces *current with the newest published snapshot when there is a newer one; true if it did.
-  virtual bool TakeSnapshot(std::shared_ptr<const map::LocalMapSnapshot>* current) = 0;
-  // Mapping is idle and accepts a keyframe now (ORB-SLAM's AcceptKeyFrames).
-  virtual bool AcceptsKeyFrames() const = 0;
-  // Asks a running local BA to stop early, because tracking wants to insert a keyframe.
-  virtual void InterruptBundleAdjustment() = 0;
-  // Blocks until mapping has handled every message sent so far, and published its answer (initialisation only).
-  virtual void WaitUntilProcessed() = 0;
-};
 
 struct TrackerOptions {
   OrbOptions orb;
@@ -110,97 +108,56 @@ struct FrameResult {
 
 class Tracker {
  public:
+  // port: tracking's end of the link to mapping; ba_interrupt: the pipeline's BA interrupt flag, or null (the
+  // synchronous pipeline has nothing to interrupt). Both outlive the tracker.
   static Result<std::unique_ptr<Tracker>> Create(const TrackerOptions& options, const Camera& camera,
-                                                 MappingLink* link);
+                                                 MappingPort* port, pipeline::InterruptFlag* ba_interrupt);
   ~Tracker();
 
   // Tracks one frame. Errors only for bad input (image size or type); a frame that cannot be tracked is a
   // FrameResult with tracked = false.
   Result<FrameResult> Track(const cv::Mat& image, std::int64_t index, TimestampNs stamp);
 
-  TrackingState state() const { return state_; }
-  int resets() const { return resets_; }
+  TrackingState state() const { return state_.state(); }
+  int resets() const { return state_.resets(); }
   const frontend::ScalePyramid& pyramid() const { return extractor_->pyramid(); }
 
  private:
-  struct Frame {
-    std::int64_t index = 0;
-    TimestampNs stamp = 0;
-    frontend::FrameFeatures features;
-    std::vector<int> point_slot;  // per keypoint: slot in snapshot_, or -1
-    std::vector<map::PointId> point_id;  // per keypoint: the id behind point_slot (set once the frame is tracked)
-    std::vector<std::uint8_t> outlier;
-    SE3d T_c_w;
-    void ClearMatches();
-    void StoreIds(const map::LocalMapSnapshot& snapshot);
-    int NumMatches() const;
-  };
-
-  Tracker(const TrackerOptions& options, const Camera& camera, MappingLink* link,
-          std::unique_ptr<frontend::FeatureExtractor> extractor,
+  Tracker(const TrackerOptions& options, const Camera& camera, MappingPort* port,
+          pipeline::InterruptFlag* ba_interrupt, std::unique_ptr<frontend::FeatureExtractor> extractor,
           std::unique_ptr<frontend::FeatureExtractor> init_extractor);
 
   void TakeNewSnapshot();
   void Initialize(FrameResult* result);
+  bool TrackPose(FrameResult* result);  // the state's searches, then the local map
+  bool RunSearch(PoseSearch search, FrameResult* result);
   bool TrackWithMotionModel(FrameResult* result);
   bool TrackReferenceKeyFrame(double radius, FrameResult* result);
   bool TrackLocalMap(FrameResult* result);
-  int OptimizePose(FrameResult* result);  // returns inliers, drops outlier matches
+  int RefinePose(FrameResult* result);  // returns inliers, drops outlier matches
+  void Tracked(FrameResult* result);
+  void Lost(FrameResult* result);
   void MaybeInsertKeyFrame(FrameResult* result);
   void Reset(FrameResult* result);
-  void ProjectReferenceKeyFrame(const map::SnapshotKeyFrame& kf, const SE3d& T_c_w, double radius);
-  int ReferenceKeyFrameSlot() const;
-  // p_c = T_c_w p_w and its undistorted pixel; false behind the camera or outside the undistorted bounds.
-  bool Project(const Eigen::Vector3d& p_w, const SE3d& T_c_w, Eigen::Vector3d* p_c, Eigen::Vector2d* uv) const;
-  // Moves the matches of the last search (keypoint_to_ref_) into current_.point_slot; returns how many.
-  int ApplyMatches();
-  std::shared_ptr<map::KeyFrameData> MakeKeyFrameData(const Frame& frame);
-
-  // keypoint_to_ref_ marker of keypoints matched by an earlier search (any value other than kNoMatch).
-  static constexpr int kMatchedBefore = -2;
+  int ReferenceKeyFrameSlot() const { return keyframes_.ReferenceSlot(local_map_.snapshot(), state_.map_id()); }
 
   TrackerOptions options_;
-  Camera camera_;
-  MappingLink* link_;
   std::unique_ptr<frontend::FeatureExtractor> extractor_;
   // More features while initialising (init_feature_factor), so that enough level-0 matches exist.
   std::unique_ptr<frontend::FeatureExtractor> init_extractor_;
-  matching::Matcher matcher_;
-  KeyFrameDecision keyframe_decision_;
-
-  TrackingState state_ = TrackingState::kNotInitialized;
-  std::shared_ptr<const map::LocalMapSnapshot> snapshot_;
-  int map_id_ = 0;
-  Frame current_, last_;
+  MappingClient mapping_;
+  TrackingStateMachine state_;
+  TwoViewInitializer initializer_;
+  MotionModel motion_;
+  SnapshotMatcher matcher_;
+  LocalMap local_map_;
+  PoseRefiner refiner_;
+  KeyFrameInserter keyframes_;
+  KeyFrameIds keyframe_ids_;
+  TrackedFrame current_, last_;
+  // The last frame can anchor the next: it was tracked (or initialised) and no reset came since. It keeps its
+  // pose while tracking is lost (recovery starts from it), but not its matches.
   bool last_valid_ = false;
-  SE3d velocity_;  // T_c_w(current) * T_c_w(last)^-1
-  bool has_velocity_ = false;
-  map::KeyFrameId reference_kf_ = map::kNoId;
-  map::KeyFrameId next_keyframe_id_ = 0;
-  std::int64_t last_keyframe_frame_ = -1;
-  std::int64_t last_recovery_frame_ = -1000000;
-  int lost_frames_ = 0;
-  int resets_ = 0;
-  kernels::ba::PoseOptimizerResult last_pose_result_;
-
-  // Initialisation.
-  bool init_started_ = false;
-  Frame init_frame_;
-  std::vector<Eigen::Vector2d> init_prev_matched_;
-  std::vector<int> init_matches_;
-  std::vector<geometry::TwoViewMatch> two_view_matches_;
-
-  // Per-snapshot-point counters since the last keyframe (sized to the snapshot) and per-frame scratch.
-  std::vector<int> visible_, found_;
-  std::vector<std::uint32_t> point_mark_;  // frame stamp per snapshot point: already in the local map
-  std::vector<int> keyframe_votes_;        // per snapshot keyframe
-  std::uint32_t mark_ = 0;
-  std::vector<matching::ProjectedFeature> refs_;
-  std::vector<int> ref_slot_;       // snapshot point slot of refs_[r]
-  std::vector<int> keypoint_to_ref_;
-  std::vector<kernels::ba::PoseObservation> pose_observations_;
-  std::vector<int> pose_keypoints_;  // keypoint of pose_observations_[o]
-  std::vector<int> local_keyframes_;
 };
 
 }  // namespace attslam::tracking

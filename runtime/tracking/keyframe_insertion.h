@@ -1,0 +1,57 @@
+// Keyframe bookkeeping of tracking: the reference keyframe, when the last keyframe was made, and turning a
+// tracked frame into a keyframe (ORB-SLAM's mpReferenceKF, mnLastKeyFrameId, NeedNewKeyFrame's inputs and
+// CreateNewKeyFrame).
+//
+// Reference keyframe: the keyframe the frame is tracked against. Set by initialisation (keyframe 2), by the local
+// map (the keyframe sharing the most points with the frame), and by inserting a keyframe (the new one). In a
+// snapshot it is found by id; when the snapshot does not hold it (culled, or out of the local window), the
+// snapshot's newest keyframe stands in.
+#pragma once
+
+#include <cstdint>
+
+#include "kernels/ba/pose_optimizer.h"
+#include "runtime/map/local_map_snapshot.h"
+#include "runtime/map/messages.h"
+#include "runtime/tracking/keyframe_decision.h"
+#include "runtime/tracking/tracked_frame.h"
+
+namespace attslam::tracking {
+
+class KeyFrameInserter {
+ public:
+  explicit KeyFrameInserter(const KeyFrameDecisionOptions& options) : decision_(options) {}
+
+  map::KeyFrameId reference() const { return reference_; }
+  void set_reference(map::KeyFrameId id) { reference_ = id; }
+  std::int64_t last_keyframe_frame() const { return last_keyframe_frame_; }
+  // Frame `frame_index` became a keyframe outside Insert (initialisation); it is now the reference.
+  void KeyFrameMade(std::int64_t frame_index, map::KeyFrameId id) {
+    last_keyframe_frame_ = frame_index;
+    reference_ = id;
+  }
+
+  // Slot of the reference keyframe in `snapshot` (see above); -1 without a snapshot of map `map_id` or with an
+  // empty one.
+  int ReferenceSlot(const map::LocalMapSnapshot* snapshot, int map_id) const;
+
+  // The keyframe decision (keyframe_decision.h) for `frame`, tracked with `inliers` inliers against the reference
+  // keyframe `reference` of a map of `map_keyframes` keyframes; `pose`: the last pose refinement, whose covariance
+  // the entropy criterion will read (0 when invalid).
+  KeyFrameVerdict Decide(const TrackedFrame& frame, const map::SnapshotKeyFrame& reference, int map_keyframes,
+                         int inliers, bool mapping_idle, const kernels::ba::PoseOptimizerResult& pose,
+                         std::int64_t last_recovery_frame) const;
+
+  // Makes `frame` (tracked against `snapshot`) keyframe ids->Next() of map `map_id`: the message carries its
+  // data, pose and per-keypoint matched point ids (kNoId where none); the caller adds the visibility counts. The
+  // new keyframe becomes the reference.
+  map::NewKeyFrameMessage Insert(int map_id, const TrackedFrame& frame, const map::LocalMapSnapshot& snapshot,
+                                 KeyFrameIds* ids);
+
+ private:
+  KeyFrameDecision decision_;
+  map::KeyFrameId reference_ = map::kNoId;
+  std::int64_t last_keyframe_frame_ = -1;
+};
+
+}  // namespace attslam::tracking

@@ -1,0 +1,68 @@
+#include "runtime/tracking/two_view_initializer.h"
+
+#include <utility>
+
+#include "runtime/core/stopwatch.h"
+
+namespace attslam::tracking {
+
+TwoViewInitializer::TwoViewInitializer(const TwoViewInitializerOptions& options, const Eigen::Matrix3d& K,
+                                       kernels::orb::HammingKernels hamming)
+    : options_(options), K_(K), matcher_(hamming) {}
+
+InitStep TwoViewInitializer::Add(const TrackedFrame& frame, int map_id, KeyFrameIds* ids,
+                                 map::InitialMapMessage* message, InitTimings* timings) {
+  const SteadyClock::time_point tm = SteadyClock::now();
+  const int n = static_cast<int>(frame.features.size());
+  if (!has_reference_) {
+    if (n <= options_.min_features) {
+      timings->matching_ms = MsSince(tm);
+      return InitStep::kNoReference;
+    }
+    reference_.index = frame.index;
+    reference_.stamp = frame.stamp;
+    reference_.features = frame.features;
+    reference_.weights = frame.weights;
+    prev_matched_ = frame.features.undistorted;
+    has_reference_ = true;
+    timings->matching_ms = MsSince(tm);
+    return InitStep::kReferenceSet;
+  }
+  if (n <= options_.min_features) {
+    has_reference_ = false;
+    return InitStep::kRestarted;
+  }
+  const int matches = matcher_.SearchForInitialization(reference_.features, frame.features, &prev_matched_,
+                                                       options_.search_window, options_.ratio, &matches_);
+  timings->matching_ms = MsSince(tm);
+  if (matches < options_.min_matches) {
+    has_reference_ = false;
+    return InitStep::kRestarted;
+  }
+  two_view_matches_.clear();
+  for (std::size_t i = 0; i < matches_.size(); ++i) {
+    if (matches_[i] >= 0) two_view_matches_.push_back({static_cast<int>(i), matches_[i]});
+  }
+  const SteadyClock::time_point tg = SteadyClock::now();
+  Result<geometry::TwoViewResult> two_view = geometry::InitializeTwoView(
+      options_.two_view, K_, reference_.features.undistorted, frame.features.undistorted, two_view_matches_);
+  timings->solve_ms += MsSince(tg);
+  // An error here means inconsistent inputs, which tracking does not produce; treat it as a failed attempt.
+  if (!two_view.ok() || two_view->model == geometry::TwoViewModel::kNone) return InitStep::kSolveFailed;
+
+  message->map_id = map_id;
+  message->kf1 = MakeKeyFrameData(reference_, ids->Next());
+  message->kf2 = MakeKeyFrameData(frame, ids->Next());
+  message->T_c2_w = two_view->T_c2_c1;
+  message->points_w.clear();
+  message->keypoints.clear();
+  for (std::size_t m = 0; m < two_view_matches_.size(); ++m) {
+    if (!two_view->triangulated[m]) continue;
+    message->points_w.push_back(two_view->points_c1[m]);
+    message->keypoints.emplace_back(two_view_matches_[m].i1, two_view_matches_[m].i2);
+  }
+  has_reference_ = false;
+  return InitStep::kMapMade;
+}
+
+}  // namespace attslam::tracking

@@ -1,0 +1,70 @@
+// Monocular two-view initialisation (ORB-SLAM's Tracking::MonocularInitialization): a reference frame, then the
+// frames after it matched against it until a two-view reconstruction (geometry/two_view.h) succeeds, which
+// becomes the InitialMapMessage of a new map.
+//
+// Per frame (Add), with n the frame's keypoints:
+//   no reference yet   the frame becomes the reference if n > min_features;
+//   n <= min_features  the reference is dropped;
+//   otherwise          level-0 matches to the reference (Matcher::SearchForInitialization within `search_window`
+//                      px of where each reference keypoint was last matched, ratio 0.9); fewer than min_matches
+//                      drop the reference; else the two-view solve on the matches: on success the message below
+//                      (and the reference is dropped: the next attempt, if mapping rejects the map, starts over),
+//                      on failure the reference stays for the next frame.
+// The message: keyframe 1 = the reference (the world frame, T_c1_w = identity), keyframe 2 = the frame, with ids
+// first_id and first_id + 1; T_c2_w = the solve's T_c2_c1; per triangulated match its point in camera-1 = world
+// coordinates and its keypoints (i1 in the reference, i2 in the frame), in match order (reference keypoint order).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "kernels/orb/hamming.h"
+#include "runtime/geometry/two_view.h"
+#include "runtime/map/messages.h"
+#include "runtime/matching/matcher.h"
+#include "runtime/tracking/tracked_frame.h"
+
+namespace attslam::tracking {
+
+struct TwoViewInitializerOptions {
+  int min_features = 100;  // ORB-SLAM: more than 100 keypoints in both frames ...
+  int min_matches = 100;   // ... and at least 100 matches
+  double search_window = 100.0;
+  double ratio = 0.9;
+  geometry::TwoViewOptions two_view;
+};
+
+// What one Add did, and the time it spent (the message is only filled for kMapMade).
+enum class InitStep { kReferenceSet, kNoReference, kRestarted, kSolveFailed, kMapMade };
+struct InitTimings {
+  double matching_ms = 0;
+  double solve_ms = 0;
+};
+
+class TwoViewInitializer {
+ public:
+  TwoViewInitializer(const TwoViewInitializerOptions& options, const Eigen::Matrix3d& K,
+                     kernels::orb::HammingKernels hamming);
+
+  // Feeds one frame of map `map_id` (see above). On kMapMade *message is the new map and ids has given two ids.
+  InitStep Add(const TrackedFrame& frame, int map_id, KeyFrameIds* ids, map::InitialMapMessage* message,
+               InitTimings* timings);
+  // Drops the reference (a reset).
+  void Restart() { has_reference_ = false; }
+  bool has_reference() const { return has_reference_; }
+  std::int64_t reference_index() const { return reference_.index; }
+
+ private:
+  TwoViewInitializerOptions options_;
+  Eigen::Matrix3d K_;
+  matching::Matcher matcher_;
+  bool has_reference_ = false;
+  TrackedFrame reference_;                   // index, stamp, features, weights
+  std::vector<Eigen::Vector2d> prev_matched_;  // per reference keypoint: where it was last matched
+  std::vector<int> matches_;                   // per reference keypoint: its keypoint in the frame, or -1
+  std::vector<geometry::TwoViewMatch> two_view_matches_;
+};
+
+}  // namespace attslam::tracking
