@@ -5,3 +5,4 @@ attslam_add_test(test_slam_run_cli SOURCES run_cli_test.cc LIBS nlohmann_json::n
 target_compile_definitions(test_slam_run_cli PRIVATE ATTSLAM_BINARY="$<TARGET_FILE:attslam>")
 add_dependencies(test_slam_run_cli attslam)
 attslam_add_test(test_slam_tracking_allocation SOURCES tracking_allocation_test.cc LIBS attslam::runtime LABEL integration)
+attslam_add_test(test_slam_tracking_protocol SOURCES tracking_protocol_test.cc LIBS attslam::runtime LABEL integration)

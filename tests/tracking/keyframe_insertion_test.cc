@@ -1,0 +1,103 @@
+// KeyFrameInserter: which snapshot keyframe is the reference, the decision inputs it assembles (checked through
+// verdicts whose clause is known), and the NewKeyFrameMessage it builds from a tracked frame.
+#include "runtime/tracking/keyframe_insertion.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "runtime/tracking/tracking_state.h"
+#include "tests/tracking/tracking_test_util.h"
+
+namespace attslam::tracking {
+namespace {
+
+using namespace test_util;  // NOLINT(build/namespaces)
+
+// Map 4: keyframes 20, 21, 22 at slots 0..2 (the newest, 22, is the snapshot's reference slot).
+std::shared_ptr<const map::LocalMapSnapshot> ThreeKeyFrames() {
+  SnapshotBuilder b(/*map_id=*/4);
+  for (int id = 20; id <= 22; ++id) b.AddKeyFrame(id, SE3d());
+  for (int p = 0; p < 4; ++p) b.AddPoint(500 + p, {0, 0, 5});
+  return b.Build();
+}
+
+TEST(KeyFrameInserter, TheReferenceIsFoundByIdOrElseTheNewestKeyFrameStandsIn) {
+  const auto snap = ThreeKeyFrames();
+  KeyFrameInserter k(KeyFrameDecisionOptions{});
+  EXPECT_EQ(k.reference(), map::kNoId);
+  EXPECT_EQ(k.ReferenceSlot(snap.get(), 4), 2);  // no reference yet: the newest
+  k.set_reference(20);
+  EXPECT_EQ(k.ReferenceSlot(snap.get(), 4), 0);
+  k.set_reference(99);  // culled or out of the window
+  EXPECT_EQ(k.ReferenceSlot(snap.get(), 4), 2);
+  EXPECT_EQ(k.ReferenceSlot(snap.get(), 5), -1);  // a snapshot of another map
+  EXPECT_EQ(k.ReferenceSlot(nullptr, 4), -1);
+  SnapshotBuilder empty(4);
+  EXPECT_EQ(k.ReferenceSlot(empty.Build().get(), 4), -1);
+}
+
+TEST(KeyFrameInserter, DecideSeesTheFrameTheReferenceAndTheMapping) {
+  KeyFrameDecisionOptions o;  // ORB-SLAM: max_frames 20, ref_ratio 0.9, min_inliers 15
+  KeyFrameInserter k(o);
+  k.KeyFrameMade(/*frame_index=*/100, /*id=*/7);
+  EXPECT_EQ(k.last_keyframe_frame(), 100);
+  EXPECT_EQ(k.reference(), 7);
+  map::SnapshotKeyFrame ref;
+  ref.points_with_2_observations = 200;
+  ref.points_with_3_observations = 50;
+  TrackedFrame f;
+  f.index = 101;  // c1b: one frame after the keyframe, mapping idle
+  const kernels::ba::PoseOptimizerResult pose;
+  constexpr std::int64_t kNone = TrackingStateMachine::kNoRecovery;
+  // 40 inliers: below 0.9 * 200 (the 2-observation count, for a map of 2 keyframes) and 0.9 * 50 = 45 (the
+  // 3-observation count, for 3 keyframes or more).
+  EXPECT_EQ(k.Decide(f, ref, 2, 40, true, pose, kNone), KeyFrameVerdict::kInsert);
+  EXPECT_EQ(k.Decide(f, ref, 3, 40, true, pose, kNone), KeyFrameVerdict::kInsert);
+  // 46 inliers: below 180 with 2 keyframes, not below 45 with 3: the map size picks the reference count.
+  EXPECT_EQ(k.Decide(f, ref, 2, 46, true, pose, kNone), KeyFrameVerdict::kInsert);
+  EXPECT_EQ(k.Decide(f, ref, 3, 46, true, pose, kNone), KeyFrameVerdict::kNo);
+  // 15 inliers: not more than min_inliers.
+  EXPECT_EQ(k.Decide(f, ref, 3, 15, true, pose, kNone), KeyFrameVerdict::kNo);
+  // Busy mapping: c1b fails; c1a needs 20 frames since the last keyframe (frame 100).
+  EXPECT_EQ(k.Decide(f, ref, 3, 40, false, pose, kNone), KeyFrameVerdict::kNo);
+  f.index = 120;
+  EXPECT_EQ(k.Decide(f, ref, 3, 40, false, pose, kNone), KeyFrameVerdict::kWantedButMappingBusy);
+  // A recovery 5 frames ago in a map of 30 keyframes: no keyframe.
+  EXPECT_EQ(k.Decide(f, ref, 30, 40, true, pose, 115), KeyFrameVerdict::kNo);
+  EXPECT_EQ(k.Decide(f, ref, 30, 40, true, pose, 100), KeyFrameVerdict::kInsert);
+}
+
+TEST(KeyFrameInserter, InsertBuildsTheMessageAndTheNewKeyFrameBecomesTheReference) {
+  const auto snap = ThreeKeyFrames();
+  TrackedFrame f;
+  for (int i = 0; i < 5; ++i) AddKeypoint(&f, {50.0 + 30 * i, 60.0}, Descriptor{});
+  Finish(&f);
+  f.index = 42;
+  f.stamp = 4200;
+  f.T_c_w = PoseWithCentre({1, 2, 3});
+  f.weights[3] = 0.25f;
+  f.point_slot = {2, -1, 0, 3, -1};
+  KeyFrameInserter k(KeyFrameDecisionOptions{});
+  k.set_reference(21);
+  KeyFrameIds ids;
+  ids.Next();
+  ids.Next();
+  const map::NewKeyFrameMessage m = k.Insert(4, f, *snap, &ids);
+  EXPECT_EQ(m.map_id, 4);
+  ASSERT_NE(m.data, nullptr);
+  EXPECT_EQ(m.data->id, 2);
+  EXPECT_EQ(ids.peek(), 3);
+  EXPECT_EQ(m.data->frame_index, 42);
+  EXPECT_EQ(m.data->stamp, 4200);
+  EXPECT_EQ(m.data->features.undistorted, f.features.undistorted);
+  EXPECT_EQ(m.data->weights, f.weights);
+  EXPECT_EQ(m.T_c_w.translation(), Eigen::Vector3d(-1, -2, -3));
+  EXPECT_EQ(m.point_ids, (std::vector<map::PointId>{502, map::kNoId, 500, 503, map::kNoId}));
+  EXPECT_TRUE(m.visibility.empty());  // the caller adds the local map's counts
+  EXPECT_EQ(k.reference(), 2);
+  EXPECT_EQ(k.last_keyframe_frame(), 42);
+}
+
+}  // namespace
+}  // namespace attslam::tracking

@@ -1,0 +1,177 @@
+// TwoViewInitializer on two hand-built frames of a known scene: 300 points in front of camera 1 (the world frame),
+// seen again by camera 2 after a known motion; frame 2's keypoints are shuffled, so the message's keypoint pairs
+// must follow the true correspondences. Each step of Add (no reference, reference set, restarted, solve failed,
+// map made) and the InitialMapMessage it builds: ids, frames, T_c2_w (|t| = 1), the points in that scale.
+#include "runtime/tracking/two_view_initializer.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "tests/tracking/tracking_test_util.h"
+
+namespace attslam::tracking {
+namespace {
+
+using namespace test_util;  // NOLINT(build/namespaces)
+
+// Camera 2 seen from camera 1: centre (0.25, 0.02, 0.05) m, turned by about one degree.
+SE3d TrueT_c2_c1() {
+  const SE3d T_c1_c2(ExpSO3(Eigen::Vector3d(0.008, -0.017, 0.005)), Eigen::Vector3d(0.25, 0.02, 0.05));
+  return T_c1_c2.inverse();
+}
+
+bool Inside(const Eigen::Vector2d& uv) { return uv.x() > 10 && uv.x() < 742 && uv.y() > 10 && uv.y() < 470; }
+
+struct Scene {
+  std::vector<Eigen::Vector3d> points;  // camera-1 = world frame
+  std::vector<int> perm;                // point i is keypoint i of frame 1 and keypoint perm[i] of frame 2
+  TrackedFrame f1, f2;
+};
+
+Scene MakeScene(int n = 300) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(30, 720), v(30, 450), depth(3, 8);
+  Scene s;
+  const SE3d T21 = TrueT_c2_c1();
+  std::vector<Descriptor> d;
+  while (static_cast<int>(s.points.size()) < n) {
+    const double z = depth(rng);
+    const Eigen::Vector3d p((u(rng) - kCx) / kFx * z, (v(rng) - kCy) / kFy * z, z);
+    if (!Inside(Pixel(T21, p))) continue;
+    s.points.push_back(p);
+    d.push_back(RandomDescriptor(rng));
+  }
+  s.perm.resize(n);
+  std::iota(s.perm.begin(), s.perm.end(), 0);
+  std::shuffle(s.perm.begin(), s.perm.end(), rng);
+  std::vector<int> inverse(n);
+  for (int i = 0; i < n; ++i) inverse[s.perm[i]] = i;
+  for (int i = 0; i < n; ++i) AddKeypoint(&s.f1, Pixel(SE3d(), s.points[i]), d[i]);
+  for (int k = 0; k < n; ++k) AddKeypoint(&s.f2, Pixel(T21, s.points[inverse[k]]), d[inverse[k]]);
+  Finish(&s.f1);
+  Finish(&s.f2);
+  s.f1.index = 10;
+  s.f1.stamp = 1000;
+  s.f2.index = 12;
+  s.f2.stamp = 1200;
+  return s;
+}
+
+TwoViewInitializer MakeInitializer() {
+  TwoViewInitializerOptions o;  // ORB-SLAM's: > 100 keypoints, >= 100 matches, 100 px window, ratio 0.9
+  return TwoViewInitializer(o, TestCamera().K(), kernels::orb::SelectHammingKernels(kernels::BestIsa()));
+}
+
+TEST(TwoViewInitializer, BuildsTheInitialMapOfTwoFramesOfAKnownScene) {
+  Scene s = MakeScene();
+  s.f1.weights.assign(s.f1.features.size(), 0.75f);  // whatever the frames carry goes to their keyframes
+  TwoViewInitializer init = MakeInitializer();
+  KeyFrameIds ids;
+  for (int i = 0; i < 5; ++i) ids.Next();  // ids count across maps: the next two are 5 and 6
+  map::InitialMapMessage message;
+  InitTimings timings;
+  EXPECT_EQ(init.Add(s.f1, 3, &ids, &message, &timings), InitStep::kReferenceSet);
+  EXPECT_TRUE(init.has_reference());
+  EXPECT_EQ(init.reference_index(), 10);
+  ASSERT_EQ(init.Add(s.f2, 3, &ids, &message, &timings), InitStep::kMapMade);
+  EXPECT_FALSE(init.has_reference());
+  EXPECT_EQ(ids.peek(), 7);
+
+  EXPECT_EQ(message.map_id, 3);
+  ASSERT_NE(message.kf1, nullptr);
+  ASSERT_NE(message.kf2, nullptr);
+  EXPECT_EQ(message.kf1->id, 5);
+  EXPECT_EQ(message.kf2->id, 6);
+  EXPECT_EQ(message.kf1->frame_index, 10);
+  EXPECT_EQ(message.kf1->stamp, 1000);
+  EXPECT_EQ(message.kf2->frame_index, 12);
+  EXPECT_EQ(message.kf2->stamp, 1200);
+  EXPECT_EQ(message.kf1->features.undistorted, s.f1.features.undistorted);
+  EXPECT_EQ(message.kf2->features.undistorted, s.f2.features.undistorted);
+  EXPECT_EQ(message.kf1->weights, s.f1.weights);
+  EXPECT_EQ(message.kf2->weights, s.f2.weights);
+
+  // Monocular scale: |t| = 1, so T_c2_w is the true motion with its translation normalised, and the points are
+  // the true ones divided by the true baseline.
+  const SE3d truth = TrueT_c2_c1();
+  const double baseline = truth.translation().norm();
+  EXPECT_LT(message.T_c2_w.unit_quaternion().angularDistance(truth.unit_quaternion()), 1e-6);
+  EXPECT_LT((message.T_c2_w.translation() - truth.translation() / baseline).norm(), 1e-6);
+  ASSERT_EQ(message.points_w.size(), message.keypoints.size());
+  EXPECT_GE(message.keypoints.size(), 270u);  // 90 % of the 300 triangulate
+  int previous_i1 = -1;
+  for (std::size_t m = 0; m < message.keypoints.size(); ++m) {
+    const auto [i1, i2] = message.keypoints[m];
+    EXPECT_GT(i1, previous_i1);  // in reference keypoint order
+    previous_i1 = i1;
+    EXPECT_EQ(i2, s.perm[i1]) << "match " << m;
+    EXPECT_LT((message.points_w[m] - s.points[i1] / baseline).norm(), 1e-5 * s.points[i1].norm() / baseline);
+  }
+}
+
+TEST(TwoViewInitializer, AReferenceNeedsMoreThanMinFeatures) {
+  Scene s = MakeScene(100);  // exactly min_features: not enough
+  TwoViewInitializer init = MakeInitializer();
+  KeyFrameIds ids;
+  map::InitialMapMessage message;
+  InitTimings timings;
+  EXPECT_EQ(init.Add(s.f1, 0, &ids, &message, &timings), InitStep::kNoReference);
+  EXPECT_FALSE(init.has_reference());
+  Scene t = MakeScene(101);
+  EXPECT_EQ(init.Add(t.f1, 0, &ids, &message, &timings), InitStep::kReferenceSet);
+}
+
+TEST(TwoViewInitializer, TooFewFeaturesOrMatchesDropTheReference) {
+  Scene s = MakeScene();
+  TwoViewInitializer init = MakeInitializer();
+  KeyFrameIds ids;
+  map::InitialMapMessage message;
+  InitTimings timings;
+  // A frame of 100 keypoints after the reference: dropped.
+  Scene small = MakeScene(100);
+  ASSERT_EQ(init.Add(s.f1, 0, &ids, &message, &timings), InitStep::kReferenceSet);
+  EXPECT_EQ(init.Add(small.f2, 0, &ids, &message, &timings), InitStep::kRestarted);
+  EXPECT_FALSE(init.has_reference());
+  // A frame whose descriptors are all different (no match within 50 bits): dropped too.
+  TrackedFrame unrelated = s.f2;
+  std::mt19937 rng(1);
+  for (std::size_t k = 0; k < unrelated.features.size(); ++k) {
+    const Descriptor d = RandomDescriptor(rng);
+    std::copy(d.begin(), d.end(), unrelated.features.descriptors.begin() + 32 * k);
+  }
+  ASSERT_EQ(init.Add(s.f1, 0, &ids, &message, &timings), InitStep::kReferenceSet);
+  EXPECT_EQ(init.Add(unrelated, 0, &ids, &message, &timings), InitStep::kRestarted);
+  EXPECT_FALSE(init.has_reference());
+  EXPECT_EQ(ids.peek(), 0);  // no keyframe made
+  // Restart drops a reference too (a reset).
+  ASSERT_EQ(init.Add(s.f1, 0, &ids, &message, &timings), InitStep::kReferenceSet);
+  init.Restart();
+  EXPECT_FALSE(init.has_reference());
+}
+
+TEST(TwoViewInitializer, AFailedSolveKeepsTheReferenceForTheNextFrame) {
+  // The same frame again: every match has zero parallax, no reconstruction. The reference stays, and the next
+  // frame with real motion initialises against it.
+  Scene s = MakeScene();
+  TwoViewInitializer init = MakeInitializer();
+  KeyFrameIds ids;
+  map::InitialMapMessage message;
+  InitTimings timings;
+  ASSERT_EQ(init.Add(s.f1, 0, &ids, &message, &timings), InitStep::kReferenceSet);
+  TrackedFrame again = s.f1;
+  again.index = 11;
+  EXPECT_EQ(init.Add(again, 0, &ids, &message, &timings), InitStep::kSolveFailed);
+  EXPECT_TRUE(init.has_reference());
+  EXPECT_EQ(init.reference_index(), 10);
+  EXPECT_EQ(ids.peek(), 0);
+  ASSERT_EQ(init.Add(s.f2, 0, &ids, &message, &timings), InitStep::kMapMade);
+  EXPECT_EQ(message.kf1->frame_index, 10);
+  EXPECT_EQ(message.kf2->frame_index, 12);
+}
+
+}  // namespace
+}  // namespace attslam::tracking
