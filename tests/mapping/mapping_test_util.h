@@ -25,14 +25,8 @@ namespace attslam::mapping::test_util {
 inline constexpr ImageBounds kBounds{0.0, 752.0, 0.0, 480.0};
 
 inline Camera MakeCamera() {
-  CameraCalibration c;
-  c.model = CameraModelType::kPinholeRadtan;  // zero distortion: undistorted = distorted
-  c.width = 752;
-  c.height = 480;
-  c.fx = 458.654;
-  c.fy = 457.296;
-  c.cx = 367.215;
-  c.cy = 248.375;
+  CameraCalibration c = EurocCam0Calibration();
+  c.distortion = {0.0, 0.0, 0.0, 0.0};  // undistorted = distorted
   Result<Camera> camera = Camera::Create(c);
   EXPECT_TRUE(camera.ok());
   return *camera;
