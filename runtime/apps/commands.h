@@ -30,4 +30,7 @@ int RunRun(const std::vector<std::string>& argv);
 CommandText ModelCommandText();
 int RunModel(const std::vector<std::string>& argv);
 
+CommandText SaliencyCommandText();
+int RunSaliency(const std::vector<std::string>& argv);
+
 }  // namespace attslam::cli

@@ -23,6 +23,7 @@ std::vector<Command> AllCommands() {
       {&BaCommandText, &RunBa},
       {&RunCommandText, &RunRun},
       {&ModelCommandText, &RunModel},
+      {&SaliencyCommandText, &RunSaliency},
   };
 }
 
