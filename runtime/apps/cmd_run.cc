@@ -10,6 +10,7 @@
 
 #include "runtime/apps/cli.h"
 #include "runtime/apps/commands.h"
+#include "runtime/apps/model_files.h"
 #include "runtime/slam/run.h"
 #include "runtime/synth/synthesize.h"
 
@@ -63,7 +64,7 @@ CommandText RunCommandText() {
   t.summary = "run monocular SLAM over a sequence (or the built-in synthetic one)";
   t.usage =
       "attslam run [SEQUENCE_DIR] [--config settings.yaml] [--out DIR] [--threads 1|2] [--max-frames N] "
-      "[--seed N]";
+      "[--seed N] [--saliency SOURCE] [--saliency-floor B]";
   t.description =
       "Tracks every frame of a EuRoC ASL (mav0/cam0) or TUM RGB-D folder and maps it: ORB features, two-view\n"
       "initialisation, motion-model / reference-keyframe / local-map tracking, local mapping with weighted local\n"
@@ -98,8 +99,43 @@ int RunRun(const std::vector<std::string>& argv) {
       ->type_name("N")
       ->check(ExpectInteger())
       ->capture_default_str();
+  std::string saliency_name = "none";
+  o.system.model_dir = DefaultModelDir();
+  app.add_option("--saliency", saliency_name,
+                 "saliency source of the keypoint weights: none (ORB-SLAM baseline), salnavnet, salnavnet-f32, "
+                 "centre, spectral or maps:DIR (Attention-SLAM; --threads 1 for now)")
+      ->type_name("SOURCE")
+      ->capture_default_str();
+  app.add_option("--saliency-floor", o.system.tracking.weights.floor, "b in the weight w = (p + b) / 255, 0..255")
+      ->type_name("B")
+      ->check(ExpectNumber())
+      ->capture_default_str();
+  app.add_option("--model-dir", o.system.model_dir, "folder of salnavnet_lite_{int8,f32}.safetensors")
+      ->type_name("DIR")
+      ->capture_default_str();
   app.add_flag("--json", json, "print stats.json instead of the summary");
   if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
+  Result<saliency::SaliencySpec> saliency_spec = saliency::SaliencySpec::Parse(saliency_name);
+  if (!saliency_spec.ok()) {
+    PrintError("run", saliency_spec.status().WithContext("--saliency"));
+    return kExitUsage;
+  }
+  o.system.saliency = *saliency_spec;
+  if (o.system.saliency.kind != saliency::SaliencyKind::kNone) {
+    // Until saliency has its own stage on the second core, Attention-SLAM runs synchronously: the map of every
+    // frame is computed before the frame is tracked.
+    if (app.count("--threads") > 0 && o.threads == 2) {
+      PrintError("run", Status::InvalidArgument("--saliency " + saliency_name +
+                                                " needs --threads 1 for now (the saliency stage on the second core "
+                                                "is not built yet)"));
+      return kExitUsage;
+    }
+    o.threads = 1;
+  }
+  if (Status st = o.system.tracking.weights.Validate(); !st.ok()) {
+    PrintError("run", Status::InvalidArgument("--saliency-floor: " + st.message()));
+    return kExitUsage;
+  }
   if (o.threads != 1 && o.threads != 2) {
     PrintError("run", Status::InvalidArgument("--threads: expected 1 or 2, got " + std::to_string(o.threads)));
     return kExitUsage;

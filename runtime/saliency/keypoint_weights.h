@@ -21,7 +21,7 @@ namespace attslam::saliency {
 struct WeightOptions {
   // b in w = (p + b) / 255. 0 would let a zero-saliency keypoint vanish from the cost; 255 halves the contrast
   // between the most and least salient keypoints, w in [1, 2].
-  double floor = 0.0;
+  double floor = 64.0;
   Status Validate() const;
 };
 

@@ -67,14 +67,15 @@ Trajectory FinalTrajectory(const Outputs& out, int map_id, bool all_maps) {
 std::string FramesCsv(const Outputs& out) {
   std::ostringstream s;
   s << "index,timestamp_ns,state,tracked,map_id,method,keyframe,matches,local_map_points,orb_ms,matching_ms,pose_ms,"
-       "keyframe_ms,mapping_ms,total_ms\n";
+       "keyframe_ms,mapping_ms,total_ms,saliency_ms,saliency_age\n";
   char buf[256];
   for (const tracking::FrameResult& f : out.frames) {
-    std::snprintf(buf, sizeof(buf), "%lld,%lld,%s,%d,%d,%s,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+    std::snprintf(buf, sizeof(buf), "%lld,%lld,%s,%d,%d,%s,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d\n",
                   static_cast<long long>(f.index), static_cast<long long>(f.stamp),
                   std::string(tracking::TrackingStateName(f.state)).c_str(), f.tracked ? 1 : 0, f.map_id, f.method,
                   f.keyframe ? 1 : 0, f.matches, f.local_map_points, f.timings.orb_ms, f.timings.matching_ms,
-                  f.timings.pose_ms, f.timings.keyframe_ms, f.timings.mapping_ms, f.timings.total_ms);
+                  f.timings.pose_ms, f.timings.keyframe_ms, f.timings.mapping_ms, f.timings.total_ms,
+                  f.timings.saliency_ms, f.saliency_age);
     s << buf;
   }
   return s.str();
@@ -136,12 +137,13 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
 
   // Statistics.
   summary.frames = static_cast<std::int64_t>(out.frames.size());
-  std::vector<double> total_ms, orb_ms, matching_ms, pose_ms, keyframe_ms, mapping_ms;
+  std::vector<double> total_ms, saliency_ms, orb_ms, matching_ms, pose_ms, keyframe_ms, mapping_ms;
   std::map<int, std::int64_t> tracked_per_map;
   std::int64_t after_init = 0, tracked_after_init = 0, lost_frames = 0;
   bool initialized = false;
   for (const tracking::FrameResult& f : out.frames) {
     total_ms.push_back(f.timings.total_ms);
+    saliency_ms.push_back(f.timings.saliency_ms);
     orb_ms.push_back(f.timings.orb_ms);
     matching_ms.push_back(f.timings.matching_ms);
     pose_ms.push_back(f.timings.pose_ms);
@@ -199,7 +201,10 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   // Mean tracking time as the Attention-SLAM paper defines it: total tracking time / frames.
   j["tracking_time_ms"] = TimeStats(total_ms);
   j["tracking_time_ms"]["total"] = std::accumulate(total_ms.begin(), total_ms.end(), 0.0);
-  j["stage_time_ms"] = {{"orb", TimeStats(orb_ms)},
+  j["saliency"] = {{"source", options.system.saliency.ToString()},
+                   {"floor", options.system.tracking.weights.floor}};
+  j["stage_time_ms"] = {{"saliency", TimeStats(saliency_ms)},
+                        {"orb", TimeStats(orb_ms)},
                         {"matching", TimeStats(matching_ms)},
                         {"pose_optimization", TimeStats(pose_ms)},
                         {"keyframe_decision", TimeStats(keyframe_ms)},

@@ -4,6 +4,7 @@
 #include <string>
 #include <utility>
 
+#include "runtime/core/stopwatch.h"
 #include "runtime/pipeline/synchronous_link.h"
 #include "runtime/pipeline/threaded_link.h"
 
@@ -17,6 +18,13 @@ Status SystemOptions::Validate() const {
                                    std::to_string(threads));
   }
   if (queue_capacity < 1) return Status::InvalidArgument("queue_capacity: expected >= 1");
+  if (threads == 2 && saliency.kind != saliency::SaliencyKind::kNone) {
+    // The tracking thread must never wait for the CNN, so with two threads saliency needs its own stage on the
+    // second core, beside mapping: not built yet.
+    return Status::Unsupported("saliency source " + saliency.ToString() +
+                               " with two threads: the saliency stage on the second core is not built yet; "
+                               "use --threads 1 (saliency then runs on every frame before tracking)");
+  }
   return Status::Ok();
 }
 
@@ -72,6 +80,7 @@ Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, con
     ba_interrupt = &system->threaded_->link.interrupt();
   }
   ATTSLAM_ASSIGN_OR_RETURN(system->tracker_, tracking::Tracker::Create(options.tracking, camera, port, ba_interrupt));
+  ATTSLAM_ASSIGN_OR_RETURN(system->saliency_, saliency::MakeSaliencySource(options.saliency, options.model_dir, isa));
   return system;
 }
 
@@ -79,7 +88,21 @@ System::~System() { Finish(); }
 
 Result<tracking::FrameResult> System::ProcessFrame(const cv::Mat& image, std::int64_t index, TimestampNs stamp) {
   ATTSLAM_CHECK(!finished_);
-  return tracker_->Track(image, index, stamp);
+  if (!saliency_) return tracker_->Track(image, index, stamp);
+  // Synchronous: this frame's own map, so the weights of its pose and, if it becomes a keyframe, of every BA that
+  // observes it come from the frame itself (age 0).
+  const SteadyClock::time_point t0 = SteadyClock::now();
+  if (Status s = saliency_->PredictAt(image, stamp, saliency_map_); !s.ok()) {
+    return s.WithContext("saliency (" + saliency_->name() + ") of frame " + std::to_string(index));
+  }
+  const double saliency_ms = MsSince(t0);
+  const tracking::FrameSaliency frame_saliency{&saliency_map_, 0};
+  Result<tracking::FrameResult> result = tracker_->Track(image, index, stamp, &frame_saliency);
+  if (result.ok()) {  // on the tracking thread, so part of the frame's tracking time
+    result->timings.saliency_ms = saliency_ms;
+    result->timings.total_ms += saliency_ms;
+  }
+  return result;
 }
 
 void System::Finish() {

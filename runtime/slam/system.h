@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
@@ -26,6 +27,7 @@
 #include "kernels/common/status.h"
 #include "runtime/core/camera.h"
 #include "runtime/mapping/local_mapper.h"
+#include "runtime/saliency/source_spec.h"
 #include "runtime/tracking/tracker.h"
 
 namespace attslam::slam {
@@ -36,6 +38,10 @@ struct SystemOptions {
   int threads = 1;          // 1: synchronous, 2: tracking and mapping threads
   bool pin_cores = false;   // threaded: tracking stays where it is, mapping goes to core 1
   int queue_capacity = 8;   // keyframe messages in flight
+  // Attention-SLAM: the saliency source whose maps weight every keypoint (none: the ORB-SLAM baseline) and the
+  // folder of the SalNavNet model files; the floor b of w = (p + b) / 255 is tracking.weights.floor.
+  saliency::SaliencySpec saliency;
+  std::filesystem::path model_dir;
   Status Validate() const;
 };
 
@@ -64,6 +70,9 @@ class System {
   std::unique_ptr<SyncPipeline> sync_;
   std::unique_ptr<ThreadedPipeline> threaded_;
   std::unique_ptr<tracking::Tracker> tracker_;  // after the pipelines: destroyed first
+  // Synchronous mode: the saliency source runs on every frame before tracking, and map_ is that frame's map.
+  std::unique_ptr<saliency::SaliencySource> saliency_;
+  cv::Mat saliency_map_;
   bool finished_ = false;
 };
 

@@ -13,4 +13,4 @@ attslam_add_layer(tracking
     tracker.cc
     tracking_state.cc
     two_view_initializer.cc
-  LAYERS core frontend geometry map matching pipeline)
+  LAYERS core frontend geometry map matching pipeline saliency)

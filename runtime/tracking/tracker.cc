@@ -13,6 +13,7 @@ Status TrackerOptions::Validate() const {
   ATTSLAM_RETURN_IF_ERROR(two_view.Validate());
   ATTSLAM_RETURN_IF_ERROR(pose.Validate());
   ATTSLAM_RETURN_IF_ERROR(keyframes.Validate());
+  ATTSLAM_RETURN_IF_ERROR(weights.Validate());
   if (init_feature_factor < 1 || init_feature_factor > 10) {
     return Status::InvalidArgument("tracking.init_feature_factor: expected 1..10, got " +
                                    std::to_string(init_feature_factor));
@@ -71,7 +72,8 @@ Tracker::Tracker(const TrackerOptions& options, const Camera& camera, MappingPor
 
 Tracker::~Tracker() = default;
 
-Result<FrameResult> Tracker::Track(const cv::Mat& image, std::int64_t index, TimestampNs stamp) {
+Result<FrameResult> Tracker::Track(const cv::Mat& image, std::int64_t index, TimestampNs stamp,
+                                   const FrameSaliency* saliency) {
   const SteadyClock::time_point t0 = SteadyClock::now();
   FrameResult result;
   result.index = index;
@@ -82,7 +84,19 @@ Result<FrameResult> Tracker::Track(const cv::Mat& image, std::int64_t index, Tim
       state_.state() == TrackingState::kNotInitialized ? *init_extractor_ : *extractor_;
   ATTSLAM_RETURN_IF_ERROR(extractor.Extract(image, &current_.features));
   current_.ClearMatches();
-  current_.weights.assign(current_.features.size(), 1.0f);  // the ORB-SLAM baseline; saliency plugs in here
+  if (saliency != nullptr && saliency->map != nullptr) {
+    if (saliency->map->size() != image.size()) {
+      return Status::InvalidArgument("saliency map of frame " + std::to_string(index) + ": " +
+                                     std::to_string(saliency->map->cols) + "x" + std::to_string(saliency->map->rows) +
+                                     ", expected the image's " + std::to_string(image.cols) + "x" +
+                                     std::to_string(image.rows));
+    }
+    ATTSLAM_RETURN_IF_ERROR(
+        saliency::KeypointWeights(*saliency->map, current_.features.keypoints, options_.weights, &current_.weights));
+    result.saliency_age = saliency->age_frames;
+  } else {
+    current_.weights.assign(current_.features.size(), 1.0f);  // the ORB-SLAM baseline
+  }
   result.timings.orb_ms = MsSince(t0);
 
   TakeNewSnapshot();

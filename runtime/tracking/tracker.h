@@ -42,6 +42,7 @@
 #include "runtime/map/local_map_snapshot.h"
 #include "runtime/map/messages.h"
 #include "runtime/matching/matcher.h"
+#include "runtime/saliency/keypoint_weights.h"
 #include "runtime/tracking/keyframe_decision.h"
 #include "runtime/tracking/keyframe_insertion.h"
 #include "runtime/tracking/local_map.h"
@@ -72,10 +73,19 @@ struct TrackerOptions {
   int lost_frames_before_reset = 40;
   kernels::ba::PoseOptimizerOptions pose;
   KeyFrameDecisionOptions keyframes;
+  saliency::WeightOptions weights;  // w = (p + b) / 255 when the frame comes with a saliency map
   Status Validate() const;
 };
 
+// The saliency map a frame's keypoint weights are read from (saliency/keypoint_weights.h): the frame's own map, or
+// the newest one available, `age_frames` frames older. Without one every weight is 1 (the ORB-SLAM baseline).
+struct FrameSaliency {
+  const cv::Mat* map = nullptr;  // CV_8UC1 of the image's size
+  int age_frames = 0;
+};
+
 struct FrameTimings {
+  double saliency_ms = 0;  // the frame's saliency map, when computed before tracking (synchronous mode)
   double orb_ms = 0;
   double matching_ms = 0;  // every search: initialisation, motion model, reference keyframe, local map
   double pose_ms = 0;      // pose-only optimisation, every call
@@ -96,6 +106,7 @@ struct FrameResult {
   bool initialized_here = false;  // this frame completed initialisation
   bool recovered_here = false;    // tracking came back from lost on this frame without a reset
   bool reset_here = false;        // the map was given up on this frame
+  int saliency_age = -1;          // frames between this frame and the map its weights came from; -1: no map
   int matches = 0;                // inlier matches after the last pose optimisation
   int local_map_points = 0;
   const char* method = "";        // "init", "motion", "reference", "recovery", ""
@@ -116,7 +127,10 @@ class Tracker {
 
   // Tracks one frame. Errors only for bad input (image size or type); a frame that cannot be tracked is a
   // FrameResult with tracked = false.
-  Result<FrameResult> Track(const cv::Mat& image, std::int64_t index, TimestampNs stamp);
+  // `saliency` (may be null: every weight 1) gives the keypoint weights of this frame's pose optimisations and, if
+  // it becomes a keyframe, of every BA that observes it. A map of the wrong size or type is an input error.
+  Result<FrameResult> Track(const cv::Mat& image, std::int64_t index, TimestampNs stamp,
+                            const FrameSaliency* saliency = nullptr);
 
   TrackingState state() const { return state_.state(); }
   int resets() const { return state_.resets(); }

@@ -2,9 +2,12 @@
 // asked, maps that maps:DIR reads back equal to the source's own output, and the bad-input exits.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -38,7 +41,8 @@ Captured RunCommand(const std::vector<std::string>& argv) {
 class SaliencyCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    root_ = fs::path(::testing::TempDir()) / "attslam_saliency_cli";
+    // One folder per process: ctest runs every test of this suite as its own process, two at a time.
+    root_ = fs::path(::testing::TempDir()) / ("attslam_saliency_cli_" + std::to_string(::getpid()));
     fs::remove_all(root_);
     synth::SynthOptions o;
     o.out = root_ / "sequence";
@@ -46,7 +50,10 @@ class SaliencyCommand : public ::testing::Test {
     o.texture_size = 256;
     ASSERT_TRUE(synth::Synthesize(o).ok());
   }
-  static void TearDownTestSuite() { fs::remove_all(root_); }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(root_, ec);
+  }
   static fs::path root_;
 };
 fs::path SaliencyCommand::root_;

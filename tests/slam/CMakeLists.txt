@@ -9,22 +9,26 @@ attslam_add_test(test_slam_tracking_protocol SOURCES tracking_protocol_test.cc L
 
 # Result digests of `attslam run --threads 1` (run_digest.cmake): a refactor keeps them; a change of behaviour
 # updates them in a commit of its own that gives the reason. Values: trajectory.txt;keyframes.txt;stats.json.
+# History: stats.json digests changed once, when stats.json gained "saliency": {source, floor} (trajectories and
+# keyframes identical to the pre-refactor commit 9f634e0).
 set(digest_script ${CMAKE_CURRENT_SOURCE_DIR}/run_digest.cmake)
 set(digest_common -DATTSLAM=$<TARGET_FILE:attslam> -DDATA_DEFAULT=${ATTSLAM_SHARED_DATA})
 add_test(NAME slam.digest.builtin_default
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_default
-    "-DEXPECTED=7b807c12b0278b48013178e0352dd4f7a2fac5d1036ca20bd0475843c60045d1;18304dcc21dca48343ab11ad42ed86ee4028c7e422b6416ce8e8d7ab86d63a1f;2000251f8cd2f09cc380a7b9fe5ca10c49446791b7999c51db935b16f97ec243"
+    "-DEXPECTED=7b807c12b0278b48013178e0352dd4f7a2fac5d1036ca20bd0475843c60045d1;18304dcc21dca48343ab11ad42ed86ee4028c7e422b6416ce8e8d7ab86d63a1f;8b9badd2f6ac64036cf8cb625a6e63b234c533a6ae74f3d2cd8cc9ea54d2e292"
     -P ${digest_script})
 add_test(NAME slam.digest.euroc_v1_01_micro
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_micro
     -DDATA_SEQUENCE=euroc/V1_01_micro
-    "-DEXPECTED=7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;427d4b7510303af3fc48058925c7c10c30d41ecfc9b5261d54ce178dae65cebf"
+    "-DEXPECTED=7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;8858be8d6f2a501f563631ed2e3259e6c91605d4d9340e7d9245d33a6160bf1b"
     -P ${digest_script})
 # 600 frames (30 s) of V1_01_easy from the shared renderer, seed 1, fountain textures; rendered once per build tree.
 add_test(NAME slam.digest.shared_renderer_v1_01_600
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_v1_01_600
     -DRENDER_GT=euroc_gt/V1_01_easy.txt "-DRENDER_ARGS=--seed;1;--duration-s;30"
-    "-DEXPECTED=75940177431710bb19a86f333b570b46e48be1cc459968543e6aa5c8719374ff;bf549b6af1037e679f3c043153959b7f77f336b891ecac949d0112b7218365a9;a41985da8608ab56f8387c4ec7ad072ebacea0a5948f77227a6fa7e87f1073b8"
+    "-DEXPECTED=75940177431710bb19a86f333b570b46e48be1cc459968543e6aa5c8719374ff;bf549b6af1037e679f3c043153959b7f77f336b891ecac949d0112b7218365a9;ae20cb1e15388360fac6a29e665645b61396d2f8e02627bb349cc154e13fce0d"
     -P ${digest_script})
 set_tests_properties(slam.digest.builtin_default slam.digest.euroc_v1_01_micro slam.digest.shared_renderer_v1_01_600
   PROPERTIES LABELS integration SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 1200)
+attslam_add_test(test_slam_saliency_run SOURCES saliency_run_test.cc LIBS attslam::runtime nlohmann_json::nlohmann_json
+                 LABEL integration)

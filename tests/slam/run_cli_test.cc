@@ -56,6 +56,28 @@ TEST(RunCli, BadInputIsAClearErrorWithExitCodeOne) {
   fs::remove_all(dir);
 }
 
+TEST(RunCli, BadSaliencyOptionsNameTheFlagOrTheFile) {
+  const fs::path dir = TempDir("saliency");
+  const std::string out = " --out " + (dir / "out").string() + " --max-frames 5";
+  CliRun r = Attslam("--saliency gaze" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--saliency"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("expected none, salnavnet"), std::string::npos) << r.out;
+  r = Attslam("--saliency centre --saliency-floor 300" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--saliency-floor"), std::string::npos) << r.out;
+  r = Attslam("--saliency centre --threads 2" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--threads 1"), std::string::npos) << r.out;
+  r = Attslam("--saliency salnavnet --model-dir " + (dir / "models").string() + out);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find((dir / "models" / "salnavnet_lite_int8.safetensors").string()), std::string::npos) << r.out;
+  r = Attslam("--saliency maps:" + (dir / "no_maps").string() + out);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("no_maps"), std::string::npos) << r.out;
+  fs::remove_all(dir);
+}
+
 TEST(RunCli, CtrlCStopsAndStillWritesEverything) {
   const fs::path dir = TempDir("sigint");
   // The built-in sequence, rendered by the command itself, then tracked; SIGINT arrives while tracking.

@@ -1,0 +1,143 @@
+// Attention-SLAM end to end in the synchronous mode: the saliency source runs on every frame before tracking and
+// its map weights every keypoint, so maps precomputed from the same source (maps:DIR, the Salient-EuRoC layout)
+// must give the very same run; the weights change the result against the baseline; a missing map stops the run
+// naming the frame, with everything before it written.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <system_error>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "runtime/io/sequence.h"
+#include "runtime/saliency/saliency_source.h"
+#include "runtime/slam/run.h"
+#include "runtime/synth/synthesize.h"
+
+namespace attslam::slam {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadFile(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class SaliencyRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    // One folder per process: ctest runs every test of this suite as its own process, two at a time.
+    root_ = fs::path(::testing::TempDir()) / ("attslam_saliency_run_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    synth::SynthOptions o;
+    o.out = root_ / "sequence";
+    o.duration_s = 8.0;  // 161 frames of the built-in flight: initialises within the first second
+    ASSERT_TRUE(synth::Synthesize(o).ok());
+    // The centre-bias maps of every frame, as `attslam saliency --source centre` writes them.
+    auto sequence = io::OpenSequence(root_ / "sequence");
+    ASSERT_TRUE(sequence.ok());
+    fs::create_directories(root_ / "maps");
+    saliency::CenterBiasSaliency centre;
+    cv::Mat map;
+    for (std::size_t i = 0; i < sequence->frames.size(); ++i) {
+      ASSERT_TRUE(centre.Predict(*sequence->LoadImage(i), map).ok());
+      ASSERT_TRUE(cv::imwrite((root_ / "maps" / (std::to_string(sequence->frames[i].t_ns) + ".png")).string(), map));
+    }
+    stamps_ = sequence->stamps();
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(root_, ec);
+  }
+
+  static Result<RunSummary> Run(const std::string& source, const fs::path& out, double floor = 16.0) {
+    RunOptions o;
+    o.sequence = root_ / "sequence";
+    o.out = out;
+    o.threads = 1;
+    o.system.saliency = *saliency::SaliencySpec::Parse(source);
+    o.system.tracking.weights.floor = floor;
+    return RunSequence(o);
+  }
+
+  static fs::path root_;
+  static std::vector<TimestampNs> stamps_;
+};
+fs::path SaliencyRun::root_;
+std::vector<TimestampNs> SaliencyRun::stamps_;
+
+TEST_F(SaliencyRun, PrecomputedMapsGiveTheSameRunAsTheSourceInlineAndDifferFromTheBaseline) {
+  auto inline_run = Run("centre", root_ / "centre");
+  ASSERT_TRUE(inline_run.ok()) << inline_run.status().message();
+  auto maps_run = Run("maps:" + (root_ / "maps").string(), root_ / "maps_run");
+  ASSERT_TRUE(maps_run.ok()) << maps_run.status().message();
+  auto baseline = Run("none", root_ / "baseline");
+  ASSERT_TRUE(baseline.ok()) << baseline.status().message();
+  ASSERT_GT(inline_run->tracked_frames, 120);
+  EXPECT_EQ(ReadFile(root_ / "centre" / "trajectory.txt"), ReadFile(root_ / "maps_run" / "trajectory.txt"));
+  EXPECT_EQ(ReadFile(root_ / "centre" / "keyframes.txt"), ReadFile(root_ / "maps_run" / "keyframes.txt"));
+  // Weights of 16/255 .. 1.06 instead of 1 move every optimum: not one pose may stay bit-equal to the baseline's.
+  EXPECT_NE(ReadFile(root_ / "centre" / "trajectory.txt"), ReadFile(root_ / "baseline" / "trajectory.txt"));
+
+  const nlohmann::json stats = nlohmann::json::parse(ReadFile(root_ / "centre" / "stats.json"));
+  EXPECT_EQ(stats["saliency"]["source"], "centre");
+  EXPECT_EQ(stats["saliency"]["floor"], 16.0);
+  EXPECT_GT(stats["stage_time_ms"]["saliency"]["mean"].get<double>(), 0.0);
+  const nlohmann::json base = nlohmann::json::parse(ReadFile(root_ / "baseline" / "stats.json"));
+  EXPECT_EQ(base["saliency"]["source"], "none");
+  EXPECT_EQ(base["stage_time_ms"]["saliency"]["max"].get<double>(), 0.0);
+  // Every frame's weights came from its own map (age 0); the baseline has none (-1).
+  for (const auto& [dir, age] : {std::pair{"centre", "0"}, std::pair{"baseline", "-1"}}) {
+    std::ifstream csv(root_ / dir / "frames.csv");
+    std::string line;
+    std::getline(csv, line);
+    ASSERT_EQ(line.substr(line.rfind(',') + 1), "saliency_age");
+    int rows = 0;
+    while (std::getline(csv, line)) {
+      ++rows;
+      EXPECT_EQ(line.substr(line.rfind(',') + 1), age) << dir << ": " << line;
+    }
+    EXPECT_EQ(rows, static_cast<int>(stamps_.size()));
+  }
+}
+
+TEST_F(SaliencyRun, AMissingMapStopsTheRunNamingTheFrameAndWritesWhatWasComputed) {
+  const fs::path maps = root_ / "maps_gap";
+  fs::copy(root_ / "maps", maps);
+  const fs::path missing = maps / (std::to_string(stamps_[100]) + ".png");
+  fs::remove(missing);
+  auto r = Run("maps:" + maps.string(), root_ / "gap");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("frame 100"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find(missing.string()), std::string::npos) << r.status().message();
+  std::ifstream csv(root_ / "gap" / "frames.csv");
+  int rows = -1;  // header
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, 100);
+  EXPECT_TRUE(fs::exists(root_ / "gap" / "trajectory.txt"));
+  const nlohmann::json stats = nlohmann::json::parse(ReadFile(root_ / "gap" / "stats.json"));
+  EXPECT_NE(stats["input_error"].get<std::string>().find("frame 100"), std::string::npos);
+}
+
+TEST_F(SaliencyRun, SaliencyNeedsTheSynchronousModeForNow) {
+  RunOptions o;
+  o.sequence = root_ / "sequence";
+  o.out = root_ / "threaded";
+  o.threads = 2;
+  o.system.saliency = *saliency::SaliencySpec::Parse("centre");
+  auto r = RunSequence(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("two threads"), std::string::npos) << r.status().message();
+}
+
+}  // namespace
+}  // namespace attslam::slam
