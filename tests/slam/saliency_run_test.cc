@@ -128,15 +128,16 @@ TEST_F(SaliencyRun, AMissingMapStopsTheRunNamingTheFrameAndWritesWhatWasComputed
   EXPECT_NE(stats["input_error"].get<std::string>().find("frame 100"), std::string::npos);
 }
 
-TEST_F(SaliencyRun, SaliencyNeedsTheSynchronousModeForNow) {
-  RunOptions o;
-  o.sequence = root_ / "sequence";
-  o.out = root_ / "threaded";
+// Checked where the rule lives (SystemOptions), without a sequence to render.
+TEST(SaliencyRunOptions, SaliencyNeedsTheSynchronousModeForNow) {
+  SystemOptions o;
   o.threads = 2;
-  o.system.saliency = *saliency::SaliencySpec::Parse("centre");
-  auto r = RunSequence(o);
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("two threads"), std::string::npos) << r.status().message();
+  o.saliency = *saliency::SaliencySpec::Parse("centre");
+  const Status s = o.Validate();
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("two threads"), std::string::npos) << s.message();
+  o.threads = 1;
+  EXPECT_TRUE(o.Validate().ok());
 }
 
 }  // namespace
