@@ -103,7 +103,8 @@ int RunRun(const std::vector<std::string>& argv) {
   o.system.model_dir = DefaultModelDir();
   app.add_option("--saliency", saliency_name,
                  "saliency source of the keypoint weights: none (ORB-SLAM baseline), salnavnet, salnavnet-f32, "
-                 "centre, spectral or maps:DIR (Attention-SLAM; --threads 1 for now)")
+                 "centre, spectral or maps:DIR (Attention-SLAM). With --threads 2 the maps are computed beside mapping "
+                 "on the second core; with --threads 1 before each frame")
       ->type_name("SOURCE")
       ->capture_default_str();
   app.add_option("--saliency-floor", o.system.tracking.weights.floor, "b in the weight w = (p + b) / 255, 0..255")
@@ -121,17 +122,6 @@ int RunRun(const std::vector<std::string>& argv) {
     return kExitUsage;
   }
   o.system.saliency = *saliency_spec;
-  if (o.system.saliency.kind != saliency::SaliencyKind::kNone) {
-    // Until saliency has its own stage on the second core, Attention-SLAM runs synchronously: the map of every
-    // frame is computed before the frame is tracked.
-    if (app.count("--threads") > 0 && o.threads == 2) {
-      PrintError("run", Status::InvalidArgument("--saliency " + saliency_name +
-                                                " needs --threads 1 for now (the saliency stage on the second core "
-                                                "is not built yet)"));
-      return kExitUsage;
-    }
-    o.threads = 1;
-  }
   if (Status st = o.system.tracking.weights.Validate(); !st.ok()) {
     PrintError("run", Status::InvalidArgument("--saliency-floor: " + st.message()));
     return kExitUsage;

@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <time.h>
 
 #include <atomic>
 #include <memory>
@@ -37,6 +38,12 @@ Status Place(pthread_t handle, const std::string& name, std::optional<int> core)
 }
 
 }  // namespace
+
+double CurrentThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 Result<StageThread> StageThread::Start(std::string name, std::optional<int> core,
                                        std::function<void(std::stop_token)> body) {

@@ -15,6 +15,10 @@
 
 namespace attslam::pipeline {
 
+// CPU time the calling thread has used so far (CLOCK_THREAD_CPUTIME_ID), in seconds: what a stage reports as its
+// load when it ends.
+double CurrentThreadCpuSeconds();
+
 class StageThread {
  public:
   // Linux limits thread names to 15 bytes; a longer name is cut for the OS and kept whole in name().

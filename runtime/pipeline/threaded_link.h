@@ -16,8 +16,16 @@
 //
 // Threads: Send, TryReceive, AwaitReply, TakeSnapshot, Start and Stop on the upstream thread; Publish on the
 // stage thread (from inside process); interrupt() from either. Stop before destroying whatever process touches.
+//
+// Relayed: a stage in between (slam/saliency_stage.h) may be the one that calls Send, on its own thread, while
+// the first stage still receives the replies and snapshots. The first stage then counts its own messages and
+// waits with AwaitProcessed (AwaitReply's check reads the Send-side count), and the reply channel must hold the
+// messages the relay can keep in flight too: pass reply_capacity >= every message that can be unreplied between
+// two drains by the first stage.
 #pragma once
 
+#include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -40,9 +48,12 @@ class ThreadedLink final : public StagePort<Message, Reply, Snapshot> {
  public:
   using ProcessFn = std::function<void(Message&&, bool more_pending)>;
 
-  // capacity: messages in flight (>= 1, rounded up to a power of two as SpscQueue does).
-  ThreadedLink(std::size_t capacity, ProcessFn process)
-      : messages_(capacity), replies_(messages_.capacity() + 2), process_(std::move(process)) {
+  // capacity: messages in flight (>= 1, rounded up to a power of two as SpscQueue does). reply_capacity: 0 for
+  // the direct use (capacity + 2, see stage_port.h), more behind a relay (above).
+  ThreadedLink(std::size_t capacity, ProcessFn process, std::size_t reply_capacity = 0)
+      : messages_(capacity),
+        replies_(std::max(messages_.capacity() + 2, reply_capacity)),
+        process_(std::move(process)) {
     ATTSLAM_CHECK(process_ != nullptr);
   }
   ~ThreadedLink() override { Stop(); }
@@ -72,7 +83,13 @@ class ThreadedLink final : public StagePort<Message, Reply, Snapshot> {
   }
   bool TryReceive(Reply* reply) override { return replies_.TryPop(reply); }
   Reply AwaitReply(std::uint64_t count) override {
-    ATTSLAM_CHECK(count >= 1 && count <= sent_ && thread_.has_value());
+    ATTSLAM_CHECK(count >= 1 && count <= sent_);
+    return AwaitProcessed(count);
+  }
+  // AwaitReply without its check against this link's own Send count (the relayed use, above): the caller
+  // guarantees that message `count` was or will be sent.
+  Reply AwaitProcessed(std::uint64_t count) {
+    ATTSLAM_CHECK(count >= 1 && thread_.has_value());
     Reply reply;
     do {
       ATTSLAM_CHECK(replies_.Pop(&reply));  // the reply queue is never closed: Pop returns true or waits
@@ -85,6 +102,11 @@ class ThreadedLink final : public StagePort<Message, Reply, Snapshot> {
   void Publish(std::shared_ptr<const Snapshot> snapshot) { mailbox_.Publish(std::move(snapshot)); }
 
   InterruptFlag& interrupt() { return interrupt_; }
+  // Messages the stage has handled so far, from any thread (acquire). A relay compares it with what it forwarded
+  // to tell whether the stage is busy.
+  std::uint64_t processed() const { return processed_.load(std::memory_order_acquire); }
+  // CPU seconds the stage thread used, once stopped (0 before).
+  double stage_cpu_s() const { return stage_cpu_s_; }
 
  private:
   void Run() {
@@ -94,8 +116,10 @@ class ThreadedLink final : public StagePort<Message, Reply, Snapshot> {
       process_(std::move(message), messages_.size_approx() > 0);
       Reply reply;
       reply.processed = ++processed;
+      processed_.store(processed, std::memory_order_release);
       ATTSLAM_CHECK(replies_.TryPush(std::move(reply)));  // cannot fill while the upstream keeps the rule
     }
+    stage_cpu_s_ = CurrentThreadCpuSeconds();  // read after Stop's join
   }
 
   SpscQueue<Message> messages_;
@@ -104,6 +128,8 @@ class ThreadedLink final : public StagePort<Message, Reply, Snapshot> {
   InterruptFlag interrupt_;
   ProcessFn process_;
   std::uint64_t sent_ = 0;  // upstream thread only
+  double stage_cpu_s_ = 0;  // stage thread, then (after the join) anyone
+  std::atomic<std::uint64_t> processed_{0};
   std::optional<StageThread> thread_;
 };
 

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "runtime/core/stopwatch.h"
 #include "runtime/eval/evaluate.h"
 #include "runtime/io/sequence.h"
 #include "runtime/io/text_file.h"
@@ -112,6 +113,7 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   out.frames.reserve(static_cast<std::size_t>(total));
   Status input_error = Status::Ok();
   RunSummary summary;
+  const SteadyClock::time_point run_start = SteadyClock::now();
   for (std::int64_t i = 0; i < total; ++i) {
     if (stop != nullptr && stop->load(std::memory_order_relaxed)) {
       summary.stopped = true;
@@ -133,6 +135,11 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
     if (progress) progress(i + 1, total);
   }
   system->Finish();
+  const double wall_s = MsSince(run_start) / 1000.0;
+  if (input_error.ok()) {
+    // A saliency map that failed on the second core after the last frame was tracked.
+    if (std::optional<Status> failure = system->saliency_failure()) input_error = *failure;
+  }
   out.keyframes = system->KeyFrames();
 
   // Statistics.
@@ -203,6 +210,19 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   j["tracking_time_ms"]["total"] = std::accumulate(total_ms.begin(), total_ms.end(), 0.0);
   j["saliency"] = {{"source", options.system.saliency.ToString()},
                    {"floor", options.system.tracking.weights.floor}};
+  // The second core's load: CPU seconds of the threads beside tracking over the run's wall time.
+  j["cpu_s"] = {{"wall", wall_s}, {"mapping_thread", system->mapping_cpu_s()}};
+  if (const SaliencyStageStats* st = system->saliency_stage_stats()) {
+    j["cpu_s"]["saliency_thread"] = st->cpu_s;
+    j["cpu_s"]["second_core_load"] = wall_s > 0 ? (st->cpu_s + system->mapping_cpu_s()) / wall_s : 0.0;
+    j["saliency"]["stage"] = {{"maps", st->maps},
+                              {"map_ms", TimeStats(st->map_ms)},
+                              {"frames_skipped", st->frames_skipped},
+                              {"frames_deferred_mapping_busy", st->frames_deferred},
+                              {"frames_dropped_queue_full", st->frames_dropped},
+                              {"keyframes_own_map", st->keyframes_own_map},
+                              {"keyframes_other_map", st->keyframes_other_map}};
+  }
   j["stage_time_ms"] = {{"saliency", TimeStats(saliency_ms)},
                         {"orb", TimeStats(orb_ms)},
                         {"matching", TimeStats(matching_ms)},

@@ -18,13 +18,7 @@ Status SystemOptions::Validate() const {
                                    std::to_string(threads));
   }
   if (queue_capacity < 1) return Status::InvalidArgument("queue_capacity: expected >= 1");
-  if (threads == 2 && saliency.kind != saliency::SaliencyKind::kNone) {
-    // The tracking thread must never wait for the CNN, so with two threads saliency needs its own stage on the
-    // second core, beside mapping: not built yet.
-    return Status::Unsupported("saliency source " + saliency.ToString() +
-                               " with two threads: the saliency stage on the second core is not built yet; "
-                               "use --threads 1 (saliency then runs on every frame before tracking)");
-  }
+  if (saliency_queue_capacity < 32) return Status::InvalidArgument("saliency_queue_capacity: expected >= 32");
   return Status::Ok();
 }
 
@@ -45,19 +39,52 @@ struct System::SyncPipeline {
   mapping::LocalMapper mapper;
 };
 
-// Threaded: mapping on the link's stage thread; the link's InterruptFlag goes to both stages.
+// Threaded: mapping on the link's stage thread; the link's InterruptFlag goes to both stages. With a saliency
+// source, the saliency stage sits between tracking and the link (saliency_stage.h): tracking's port is then the
+// relay, and the link's reply channel holds what the stage can keep in flight too (its queue and one batch).
 struct System::ThreadedPipeline {
-  ThreadedPipeline(const mapping::LocalMapperOptions& options, const Camera& camera,
-                   const frontend::ScalePyramid& pyramid, kernels::Isa isa, int queue_capacity)
-      : link(static_cast<std::size_t>(queue_capacity),
-             [this](MappingMessage&& message, bool more_pending) { mapper.Process(std::move(message), more_pending); }),
-        mapper(options, camera, pyramid, isa,
-               [this](std::shared_ptr<const Snapshot> s) { link.Publish(std::move(s)); }, &link.interrupt()) {}
-  // The stage thread calls into mapper, which is destroyed before link: stop the thread first.
-  ~ThreadedPipeline() { link.Stop(); }
+  using Link = pipeline::ThreadedLink<MappingMessage, MappingReply, Snapshot>;
 
-  pipeline::ThreadedLink<MappingMessage, MappingReply, Snapshot> link;
+  ThreadedPipeline(const SystemOptions& options, const Camera& camera, const frontend::ScalePyramid& pyramid,
+                   kernels::Isa isa, std::unique_ptr<saliency::SaliencySource> source)
+      : link(static_cast<std::size_t>(options.queue_capacity),
+             [this](MappingMessage&& message, bool more_pending) { mapper.Process(std::move(message), more_pending); },
+             source ? static_cast<std::size_t>(options.queue_capacity + 2 * options.saliency_queue_capacity + 4) : 0),
+        mapper(options.mapping, camera, pyramid, isa,
+               [this](std::shared_ptr<const Snapshot> s) { link.Publish(std::move(s)); }, &link.interrupt()) {
+    if (source) {
+      saliency = std::make_unique<SaliencyStage>(std::move(source), options.tracking.weights,
+                                                 static_cast<std::size_t>(options.saliency_queue_capacity),
+                                                 [this](MappingMessage&& m) {
+                                                   ++forwarded;
+                                                   link.Send(std::move(m));
+                                                 },
+                                                 [this] { return link.processed() < forwarded; });
+      relay = std::make_unique<SaliencyRelayPort<Link>>(saliency.get(), &link);
+    }
+  }
+  // The stage threads call into mapper (and the saliency stage into link): stop them upstream first.
+  ~ThreadedPipeline() {
+    if (saliency) saliency->Stop();
+    link.Stop();
+  }
+  Status Start(bool pin_cores) {
+    const std::optional<int> second_core = pin_cores ? std::optional<int>(1) : std::nullopt;
+    ATTSLAM_RETURN_IF_ERROR(link.Start("attslam-mapping", second_core));
+    if (saliency) ATTSLAM_RETURN_IF_ERROR(saliency->Start(second_core));
+    return Status::Ok();
+  }
+  void Stop() {
+    if (saliency) saliency->Stop();
+    link.Stop();
+  }
+  tracking::MappingPort* port() { return relay ? static_cast<tracking::MappingPort*>(relay.get()) : &link; }
+
+  Link link;
   mapping::LocalMapper mapper;
+  std::unique_ptr<SaliencyStage> saliency;  // null without a saliency source
+  std::uint64_t forwarded = 0;              // saliency stage thread: messages it handed to link
+  std::unique_ptr<SaliencyRelayPort<Link>> relay;
 };
 
 Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, const Camera& camera) {
@@ -71,16 +98,18 @@ Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, con
   if (options.threads == 1) {
     system->sync_ = std::make_unique<SyncPipeline>(options.mapping, camera, pyramid, isa);
     port = &system->sync_->link;
+  }
+  ATTSLAM_ASSIGN_OR_RETURN(std::unique_ptr<saliency::SaliencySource> source,
+                           saliency::MakeSaliencySource(options.saliency, options.model_dir, isa));
+  if (options.threads == 1) {
+    system->saliency_ = std::move(source);
   } else {
-    system->threaded_ =
-        std::make_unique<ThreadedPipeline>(options.mapping, camera, pyramid, isa, options.queue_capacity);
-    ATTSLAM_RETURN_IF_ERROR(
-        system->threaded_->link.Start("attslam-mapping", options.pin_cores ? std::optional<int>(1) : std::nullopt));
-    port = &system->threaded_->link;
+    system->threaded_ = std::make_unique<ThreadedPipeline>(options, camera, pyramid, isa, std::move(source));
+    ATTSLAM_RETURN_IF_ERROR(system->threaded_->Start(options.pin_cores));
+    port = system->threaded_->port();
     ba_interrupt = &system->threaded_->link.interrupt();
   }
   ATTSLAM_ASSIGN_OR_RETURN(system->tracker_, tracking::Tracker::Create(options.tracking, camera, port, ba_interrupt));
-  ATTSLAM_ASSIGN_OR_RETURN(system->saliency_, saliency::MakeSaliencySource(options.saliency, options.model_dir, isa));
   return system;
 }
 
@@ -88,6 +117,7 @@ System::~System() { Finish(); }
 
 Result<tracking::FrameResult> System::ProcessFrame(const cv::Mat& image, std::int64_t index, TimestampNs stamp) {
   ATTSLAM_CHECK(!finished_);
+  if (threaded_ && threaded_->saliency) return ProcessWithSaliencyStage(image, index, stamp);
   if (!saliency_) return tracker_->Track(image, index, stamp);
   // Synchronous: this frame's own map, so the weights of its pose and, if it becomes a keyframe, of every BA that
   // observes it come from the frame itself (age 0).
@@ -105,11 +135,43 @@ Result<tracking::FrameResult> System::ProcessFrame(const cv::Mat& image, std::in
   return result;
 }
 
+Result<tracking::FrameResult> System::ProcessWithSaliencyStage(const cv::Mat& image, std::int64_t index,
+                                                               TimestampNs stamp) {
+  SaliencyStage& stage = *threaded_->saliency;
+  if (std::optional<Status> failure = stage.failure()) return *failure;  // names the frame whose map failed
+  const SteadyClock::time_point t0 = SteadyClock::now();
+  const SaliencyFrame frame(index, stamp, image);
+  threaded_->relay->set_frame(frame);  // the frame any message sent while tracking it is about
+  stage.PostFrame(frame);
+  tracking::FrameSaliency newest;
+  const PublishedSaliencyMap* published = stage.TakeLatest();
+  if (published != nullptr) newest = {&published->map, static_cast<int>(index - published->frame_index)};
+  const double handoff_ms = MsSince(t0);  // the tracking thread's share of saliency: post, take, nothing more
+  Result<tracking::FrameResult> result = tracker_->Track(image, index, stamp, published ? &newest : nullptr);
+  if (result.ok()) {
+    result->timings.saliency_ms = handoff_ms;
+    result->timings.total_ms += handoff_ms;
+  }
+  // A frame that just became the initialisation's reference will be keyframe 1 of the map if it succeeds.
+  if (const std::optional<std::int64_t> reference = tracker_->init_reference(); reference && *reference == index) {
+    stage.Hold(frame);
+  }
+  return result;
+}
+
 void System::Finish() {
   if (finished_) return;
   finished_ = true;
-  if (threaded_) threaded_->link.Stop();
+  if (threaded_) threaded_->Stop();
 }
+
+const SaliencyStageStats* System::saliency_stage_stats() const {
+  return threaded_ && threaded_->saliency ? &threaded_->saliency->stats() : nullptr;
+}
+std::optional<Status> System::saliency_failure() const {
+  return threaded_ && threaded_->saliency ? threaded_->saliency->failure() : std::nullopt;
+}
+double System::mapping_cpu_s() const { return threaded_ ? threaded_->link.stage_cpu_s() : 0.0; }
 
 const mapping::LocalMapper& System::mapper() const { return sync_ ? sync_->mapper : threaded_->mapper; }
 std::vector<mapping::KeyFrameRecord> System::KeyFrames() const { return mapper().KeyFrames(); }

@@ -12,14 +12,22 @@
 //                              InterruptFlag.
 // The System owns the pipeline, the pipeline owns mapping, and tracking holds only its port.
 //
-// Where the next stages attach: saliency fills KeyFrameData::weights between tracking and mapping (a stage on
-// the keyframe queue); loop closing takes keyframes from mapping through a second queue and, once a loop is
-// corrected, publishes through the same snapshot mailbox.
+// Saliency (Attention-SLAM), when a source is set:
+//   synchronous  the frame's own map is computed before tracking it, on the caller's thread (part of the frame's
+//                tracking time): every weight, pose-only and keyframe, comes from the frame's own map (age 0).
+//   threaded     the saliency stage (saliency_stage.h) runs on a third, background-class thread beside mapping:
+//                tracking posts every frame and weights its pose-only optimisation from the newest map the stage
+//                has published (frames.csv: saliency_age); keyframe messages pass through the stage, which
+//                weights each keyframe from its own frame's map before mapping's BA sees it.
+//
+// Where the next stage attaches: loop closing takes keyframes from mapping through a second queue and, once a
+// loop is corrected, publishes through the same snapshot mailbox.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -28,6 +36,7 @@
 #include "runtime/core/camera.h"
 #include "runtime/mapping/local_mapper.h"
 #include "runtime/saliency/source_spec.h"
+#include "runtime/slam/saliency_stage.h"
 #include "runtime/tracking/tracker.h"
 
 namespace attslam::slam {
@@ -38,6 +47,7 @@ struct SystemOptions {
   int threads = 1;          // 1: synchronous, 2: tracking and mapping threads
   bool pin_cores = false;   // threaded: tracking stays where it is, mapping goes to core 1
   int queue_capacity = 8;   // keyframe messages in flight
+  int saliency_queue_capacity = 64;  // threaded saliency: frame requests, holds and messages in flight
   // Attention-SLAM: the saliency source whose maps weight every keypoint (none: the ORB-SLAM baseline) and the
   // folder of the SalNavNet model files; the floor b of w = (p + b) / 255 is tracking.weights.floor.
   saliency::SaliencySpec saliency;
@@ -56,6 +66,12 @@ class System {
 
   // After Finish():
   std::vector<mapping::KeyFrameRecord> KeyFrames() const;
+  // The saliency stage's counts and times (threaded mode with a saliency source), else null.
+  const SaliencyStageStats* saliency_stage_stats() const;
+  // The saliency stage's error (threaded mode), if a map failed after the last frame ProcessFrame reported.
+  std::optional<Status> saliency_failure() const;
+  // CPU time of the mapping thread (threaded mode), else 0.
+  double mapping_cpu_s() const;
   const mapping::MappingStats& mapping_stats() const;
   int map_points() const;
   int resets() const;
@@ -65,12 +81,14 @@ class System {
   struct ThreadedPipeline;
   System() = default;
   const mapping::LocalMapper& mapper() const;
+  Result<tracking::FrameResult> ProcessWithSaliencyStage(const cv::Mat& image, std::int64_t index, TimestampNs stamp);
 
   // Exactly one of the two, for the life of the System; each holds its link and the LocalMapper behind it.
   std::unique_ptr<SyncPipeline> sync_;
   std::unique_ptr<ThreadedPipeline> threaded_;
   std::unique_ptr<tracking::Tracker> tracker_;  // after the pipelines: destroyed first
-  // Synchronous mode: the saliency source runs on every frame before tracking, and map_ is that frame's map.
+  // Synchronous mode: the saliency source runs on every frame before tracking, and saliency_map_ is that frame's
+  // map. (Threaded mode: the source belongs to the pipeline's saliency stage.)
   std::unique_ptr<saliency::SaliencySource> saliency_;
   cv::Mat saliency_map_;
   bool finished_ = false;

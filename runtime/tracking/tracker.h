@@ -28,6 +28,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -133,6 +134,10 @@ class Tracker {
                             const FrameSaliency* saliency = nullptr);
 
   TrackingState state() const { return state_.state(); }
+  // The frame two-view initialisation is matching against (its keyframe 1 if it succeeds), while it has one.
+  std::optional<std::int64_t> init_reference() const {
+    return initializer_.has_reference() ? std::optional<std::int64_t>(initializer_.reference_index()) : std::nullopt;
+  }
   int resets() const { return state_.resets(); }
   const frontend::ScalePyramid& pyramid() const { return extractor_->pyramid(); }
 

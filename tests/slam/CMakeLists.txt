@@ -6,6 +6,7 @@ target_compile_definitions(test_slam_run_cli PRIVATE ATTSLAM_BINARY="$<TARGET_FI
 add_dependencies(test_slam_run_cli attslam)
 attslam_add_test(test_slam_tracking_allocation SOURCES tracking_allocation_test.cc LIBS attslam::runtime LABEL integration)
 attslam_add_test(test_slam_tracking_protocol SOURCES tracking_protocol_test.cc LIBS attslam::runtime LABEL integration)
+attslam_add_test(test_slam_saliency_stage SOURCES saliency_stage_test.cc LIBS attslam::runtime LABEL unit)
 
 # Result digests of `attslam run --threads 1` (run_digest.cmake): a refactor keeps them; a change of behaviour
 # updates them in a commit of its own that gives the reason. Values: trajectory.txt;keyframes.txt;stats.json.

@@ -66,9 +66,6 @@ TEST(RunCli, BadSaliencyOptionsNameTheFlagOrTheFile) {
   r = Attslam("--saliency centre --saliency-floor 300" + out);
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("--saliency-floor"), std::string::npos) << r.out;
-  r = Attslam("--saliency centre --threads 2" + out);
-  EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_NE(r.out.find("--threads 1"), std::string::npos) << r.out;
   r = Attslam("--saliency salnavnet --model-dir " + (dir / "models").string() + out);
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find((dir / "models" / "salnavnet_lite_int8.safetensors").string()), std::string::npos) << r.out;

@@ -14,7 +14,7 @@
 #
 # Without EXPECTED it prints the three digests (how the stored values were made). stats.json is canonicalised
 # by CMake's JSON re-serialisation after removing what depends on the clock or on where the sequence lies:
-# tracking_time_ms, stage_time_ms, mapping.total_ms, mapping.ba_ms and sequence (an absolute path).
+# tracking_time_ms, stage_time_ms, cpu_s, mapping.total_ms, mapping.ba_ms and sequence (an absolute path).
 cmake_minimum_required(VERSION 3.25)
 foreach(var ATTSLAM OUT)
   if(NOT DEFINED ${var})
@@ -92,7 +92,7 @@ endif()
 file(SHA256 "${OUT}/trajectory.txt" trajectory)
 file(SHA256 "${OUT}/keyframes.txt" keyframes)
 file(READ "${OUT}/stats.json" stats)
-foreach(key tracking_time_ms stage_time_ms sequence)
+foreach(key tracking_time_ms stage_time_ms cpu_s sequence)
   string(JSON stats REMOVE "${stats}" ${key})
 endforeach()
 string(JSON stats REMOVE "${stats}" mapping total_ms)

@@ -1,7 +1,8 @@
-// Attention-SLAM end to end in the synchronous mode: the saliency source runs on every frame before tracking and
-// its map weights every keypoint, so maps precomputed from the same source (maps:DIR, the Salient-EuRoC layout)
-// must give the very same run; the weights change the result against the baseline; a missing map stops the run
-// naming the frame, with everything before it written.
+// Attention-SLAM end to end. Synchronous mode: the saliency source runs on every frame before tracking and its map
+// weights every keypoint, so maps precomputed from the same source (maps:DIR, the Salient-EuRoC layout) must give
+// the very same run; the weights change the result against the baseline; a missing map stops the run naming the
+// frame, with everything before it written. Two threads: the saliency stage (slam/saliency_stage.h) weights every
+// keyframe from its own map, and a missing map stops the run too.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -59,11 +60,12 @@ class SaliencyRun : public ::testing::Test {
     fs::remove_all(root_, ec);
   }
 
-  static Result<RunSummary> Run(const std::string& source, const fs::path& out, double floor = 16.0) {
+  static Result<RunSummary> Run(const std::string& source, const fs::path& out, double floor = 16.0,
+                                int threads = 1) {
     RunOptions o;
     o.sequence = root_ / "sequence";
     o.out = out;
-    o.threads = 1;
+    o.threads = threads;
     o.system.saliency = *saliency::SaliencySpec::Parse(source);
     o.system.tracking.weights.floor = floor;
     return RunSequence(o);
@@ -128,16 +130,52 @@ TEST_F(SaliencyRun, AMissingMapStopsTheRunNamingTheFrameAndWritesWhatWasComputed
   EXPECT_NE(stats["input_error"].get<std::string>().find("frame 100"), std::string::npos);
 }
 
-// Checked where the rule lives (SystemOptions), without a sequence to render.
-TEST(SaliencyRunOptions, SaliencyNeedsTheSynchronousModeForNow) {
-  SystemOptions o;
-  o.threads = 2;
-  o.saliency = *saliency::SaliencySpec::Parse("centre");
-  const Status s = o.Validate();
-  ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("two threads"), std::string::npos) << s.message();
-  o.threads = 1;
-  EXPECT_TRUE(o.Validate().ok());
+// Two threads: the saliency stage beside mapping. Which frames get a map depends on the schedule, so the run is
+// not bit-reproducible; what is fixed: it tracks, every keyframe was weighted from its own frame's map, and a
+// frame's weights come from the newest map (age >= 0) once the first one exists (-1 only before it).
+TEST_F(SaliencyRun, TwoThreadsWeightEveryKeyframeFromItsOwnMap) {
+  auto r = Run("centre", root_ / "threaded", 16.0, 2);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_GT(r->tracked_frames, 120);
+  const nlohmann::json stats = nlohmann::json::parse(ReadFile(root_ / "threaded" / "stats.json"));
+  const nlohmann::json& stage = stats["saliency"]["stage"];
+  EXPECT_EQ(stage["keyframes_other_map"].get<int>(), 0);
+  EXPECT_GE(stage["keyframes_own_map"].get<int>(), stats["keyframes"].get<int>());
+  EXPECT_GE(stage["maps"].get<int>(), stage["keyframes_own_map"].get<int>() - 1);  // init: kf1 may be held
+  EXPECT_GT(stats["cpu_s"]["saliency_thread"].get<double>(), 0.0);
+  std::ifstream csv(root_ / "threaded" / "frames.csv");
+  std::string line;
+  std::getline(csv, line);
+  bool seen_map = false;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    const int age = std::stoi(line.substr(line.rfind(',') + 1));
+    if (age >= 0) seen_map = true;
+    EXPECT_TRUE(seen_map ? age >= 0 : age == -1) << line;
+  }
+  EXPECT_EQ(rows, static_cast<int>(stamps_.size()));
+}
+
+TEST_F(SaliencyRun, TwoThreadsAMissingMapStopsTheRunNamingTheFrame) {
+  const fs::path maps = root_ / "maps_tail";
+  fs::copy(root_ / "maps", maps);
+  for (std::size_t i = 100; i < stamps_.size(); ++i) fs::remove(maps / (std::to_string(stamps_[i]) + ".png"));
+  auto r = Run("maps:" + maps.string(), root_ / "threaded_gap", 16.0, 2);
+  ASSERT_FALSE(r.ok());
+  const std::string& message = r.status().message();
+  // The stage fails at the first map it needs at or after frame 100; tracking stops at its next frame (or the run
+  // reports it at the end, when that was the last).
+  const std::size_t at = message.find("frame ");
+  ASSERT_NE(at, std::string::npos) << message;
+  EXPECT_GE(std::stoi(message.substr(at + 6)), 100) << message;
+  EXPECT_NE(message.find(maps.string()), std::string::npos) << message;
+  std::ifstream csv(root_ / "threaded_gap" / "frames.csv");
+  int rows = -1;  // header
+  for (std::string l; std::getline(csv, l);) ++rows;
+  EXPECT_GE(rows, 100);
+  EXPECT_LE(rows, static_cast<int>(stamps_.size()));
+  EXPECT_TRUE(fs::exists(root_ / "threaded_gap" / "stats.json"));
 }
 
 }  // namespace
