@@ -12,6 +12,10 @@
 #include <variant>
 #include <vector>
 
+// The replacement operator new/delete pair malloc with free, which GCC cannot see through.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#include "tests/support/allocation_counter.h"
+
 namespace attslam::slam {
 namespace {
 
@@ -182,6 +186,39 @@ TEST(SaliencyStage, AFailedMapIsReportedWithItsFrameAndMessagesStillReachMapping
   EXPECT_NE(failure->message().find("/maps/2.png"), std::string::npos) << failure->message();
   stage.Stop();
   EXPECT_EQ(stage.stats().keyframes_other_map, 1);
+}
+
+// What tracking does per frame with the stage (post the frame, take the newest map) allocates nothing on the
+// tracking thread: the request moves into a preallocated ring slot and the image is shared, not copied.
+TEST(SaliencyStage, PostingAndTakingAllocateNothingOnTheTrackingThread) {
+  Shared shared;
+  SaliencyStage stage(
+      std::make_unique<GatedSource>(&shared), saliency::WeightOptions{}, 64, [&](map::MappingMessage&&) {},
+      [] { return false; });
+  ASSERT_TRUE(stage.Start(std::nullopt).ok());
+  std::vector<SaliencyFrame> frames;
+  for (int i = 0; i < 40; ++i) frames.push_back(Frame(i));
+  long allocations = 0;
+  for (int i = 0; i < 40; ++i) {
+    using Counter = attslam::testing::AllocationCounter;
+    Counter::Reset();
+    Counter::ArmThisThread(true);
+    stage.PostFrame(frames[static_cast<std::size_t>(i)]);
+    const PublishedSaliencyMap* newest = stage.TakeLatest();
+    Counter::ArmThisThread(false);
+    allocations += Counter::Count();
+    if (newest != nullptr) {
+      EXPECT_LE(newest->frame_index, i);
+    }
+  }
+  // The newest frame, 39, is computed (mapping is idle); the stage did work while tracking posted.
+  for (const PublishedSaliencyMap* m = stage.TakeLatest(); m == nullptr || m->frame_index != 39;
+       m = stage.TakeLatest()) {
+    std::this_thread::yield();
+  }
+  stage.Stop();
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GE(stage.stats().maps, 1);
 }
 
 }  // namespace

@@ -9,6 +9,9 @@
 //   attslam::testing::AllocationCounter::Arm(false);
 //   EXPECT_EQ(attslam::testing::AllocationCounter::Count(), 0);
 //
+// Arm counts every thread's allocations. ArmThisThread counts only the calling thread's: what a test of one
+// stage's hot path wants when other stages (or a library's worker pool) run beside it on their own schedule.
+//
 // The replacement returns std::malloc memory and frees with std::free, so memory allocated before or after arming
 // is handled the same way. OpenCV's cv::Mat buffers come from cv::fastMalloc, not operator new: check their
 // storage pointers separately.
@@ -25,11 +28,18 @@ class AllocationCounter {
   static void Reset() { count().store(0, std::memory_order_relaxed); }
   static void Arm(bool on) { armed().store(on, std::memory_order_relaxed); }
   static long Count() { return count().load(std::memory_order_relaxed); }
+  static void ArmThisThread(bool on) { thread_armed() = on; }
   static void Record() {
-    if (armed().load(std::memory_order_relaxed)) count().fetch_add(1, std::memory_order_relaxed);
+    if (armed().load(std::memory_order_relaxed) || thread_armed()) count().fetch_add(1, std::memory_order_relaxed);
   }
 
  private:
+  // A constant-initialised thread_local bool needs no dynamic TLS initialisation, so operator new may read it on
+  // any thread at any time.
+  static bool& thread_armed() {
+    static thread_local bool a = false;
+    return a;
+  }
   // Function-local statics: usable from operator new during static initialisation.
   static std::atomic<bool>& armed() {
     static std::atomic<bool> a{false};
