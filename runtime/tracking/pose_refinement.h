@@ -35,6 +35,11 @@ class PoseRefiner {
   // The optimiser's result of the last solve (its covariance feeds the keyframe decision); kept across calls
   // and frames that solve nothing.
   const kernels::ba::PoseOptimizerResult& last_result() const { return last_result_; }
+  // The observations of the last Refine as it handed them to the optimiser (point, pixel, information, weight;
+  // the outlier flags as the optimiser left them when it ran), observation o being of keypoint
+  // last_keypoints()[o]. Read-only: what tests check the optimiser received.
+  std::span<const kernels::ba::PoseObservation> last_observations() const { return observations_; }
+  std::span<const int> last_keypoints() const { return keypoints_; }
 
  private:
   kernels::ba::PoseOptimizerOptions options_;

@@ -2,5 +2,6 @@
 attslam_add_test(test_tracking_keyframe_decision SOURCES keyframe_decision_test.cc LIBS attslam::runtime LABEL unit)
 attslam_add_test(test_tracking_parts
   SOURCES motion_model_test.cc tracking_state_test.cc mapping_client_test.cc snapshot_matcher_test.cc
-          local_map_test.cc pose_refinement_test.cc two_view_initializer_test.cc keyframe_insertion_test.cc
+          local_map_test.cc pose_refinement_test.cc weighted_pose_test.cc two_view_initializer_test.cc
+          keyframe_insertion_test.cc
   LIBS attslam::runtime LABEL unit)
