@@ -97,6 +97,10 @@ class LocalMapper {
   // Every keyframe of every map, culled ones flagged (call after the stage has stopped).
   std::vector<KeyFrameRecord> KeyFrames() const;
   int map_points() const { return map_ ? map_->NumGoodPoints() : 0; }
+  // The problem of the last bundle adjustment, initial or local, as the optimiser left it: the observations'
+  // weights and information as it received them, its solution before the write-back (for an initial map, before
+  // the scaling to median depth 1), its outlier flags. Read-only: what tests check the optimiser received.
+  const kernels::ba::Problem& last_ba_problem() const { return bundle_adjuster_.problem(); }
 
  private:
   void OnInitialMap(const map::InitialMapMessage& message);

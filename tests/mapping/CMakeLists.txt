@@ -5,3 +5,6 @@ attslam_add_test(test_mapping_parts
     fusion_test.cc local_ba_test.cc keyframe_culling_test.cc
   LIBS attslam::mapping LABEL unit)
 attslam_add_test(test_mapping_local_mapper SOURCES local_mapper_test.cc LIBS attslam::mapping LABEL unit)
+# The saliency weights through LocalMapper's initial and local BA against derived amounts (issue 14's acceptance).
+attslam_add_test(test_mapping_weighted_ba SOURCES weighted_ba_test.cc LIBS attslam::mapping attslam::saliency
+  LABEL unit)
