@@ -16,10 +16,11 @@
 // keyframes' maps are 255 everywhere (the wrong keypoints are c's).
 //
 // Prediction: the optimum to first order in d, i.e. a solution of the normal equations linearised at the truth
-// (kf1 fixed as the gauge; the scale stays free, see below). The offsets lie across the epipolar lines (the baseline is along x), so the points
-// cannot absorb them in depth. Candidate: c translates by t_y along its y, which moves its v by a_j = fy t_y q_j
-// (q = 1 / Z), and point j by dY_j, which moves v by b_j in every view; nothing else moves. u does not change, so
-// only the v rows carry residuals: r = b_j in the other views, b_j + a_j - d_j in c (d_j = d on W, 0 on C).
+// (kf1 fixed as the gauge; the scale stays free, see below). The offsets lie across the epipolar lines (the
+// baseline is along x), so the points cannot absorb them in depth. Candidate: c translates by t_y along its y,
+// which moves its v by a_j = fy t_y q_j (q = 1 / Z), and point j by dY_j, which moves v by b_j in every view;
+// nothing else moves. u does not change, so only the v rows carry residuals: r = b_j in the other views,
+// b_j + a_j - d_j in c (d_j = d on W, 0 on C).
 //   point j, Y:  sum over its views of w r = 0:  b_j = w_c (d_j - a_j) / W_j, W_j the sum of the point's weights,
 //                r_c,j = (a_j - d_j) (W_j - w_c) / W_j;
 //   point j, X:  dv / dX = 0;   point j, Z: dv / dZ = -fy y q is the same in every view (parallel cameras), so this
