@@ -64,14 +64,18 @@ CommandText RunCommandText() {
   t.summary = "run monocular SLAM over a sequence (or the built-in synthetic one)";
   t.usage =
       "attslam run [SEQUENCE_DIR] [--config settings.yaml] [--out DIR] [--threads 1|2] [--max-frames N] "
-      "[--seed N] [--saliency SOURCE] [--saliency-floor B]";
+      "[--seed N] [--saliency SOURCE] [--saliency-floor B] [--entropy off|veto|trigger|both] [--entropy-threshold X]";
   t.description =
       "Tracks every frame of a EuRoC ASL (mav0/cam0) or TUM RGB-D folder and maps it: ORB features, two-view\n"
       "initialisation, motion-model / reference-keyframe / local-map tracking, local mapping with weighted local\n"
       "BA. Without SEQUENCE_DIR it renders the built-in synthetic flight into OUT/sequence first and runs on it.\n"
       "Writes OUT/trajectory.txt (TUM, camera frame, every tracked frame), OUT/keyframes.txt, OUT/frames.csv\n"
-      "(per-frame state and stage times) and OUT/stats.json (counts, tracking-time statistics, and the Sim(3) ATE\n"
-      "when the sequence has ground truth). --threads 1 is synchronous and deterministic; --threads 2 runs\n"
+      "(per-frame state, stage times, pose entropy H and entropy ratio alpha), OUT/keyframe_entropy.csv (each\n"
+      "keyframe's pose covariance log-determinant and entropy) and OUT/stats.json (counts, tracking-time\n"
+      "statistics, the entropy criterion's counts and beta, and the Sim(3) ATE when the sequence has ground truth).\n"
+      "--entropy veto (Attention-SLAM) blocks keyframes whose entropy ratio is above the threshold; trigger adds\n"
+      "them below it; both; off (default) is ORB-SLAM's rules alone. A settings file may set Entropy.mode and\n"
+      "Entropy.threshold; the flags win. --threads 1 is synchronous and deterministic; --threads 2 runs\n"
       "mapping on its own thread. Ctrl-C stops after the current frame and still writes everything.";
   return t;
 }
@@ -114,6 +118,17 @@ int RunRun(const std::vector<std::string>& argv) {
   app.add_option("--model-dir", o.system.model_dir, "folder of salnavnet_lite_{int8,f32}.safetensors")
       ->type_name("DIR")
       ->capture_default_str();
+  std::string entropy_mode;
+  double entropy_threshold = EntropyKeyFrameOptions{}.threshold;
+  app.add_option("--entropy", entropy_mode,
+                 "entropy-ratio keyframes: off (ORB-SLAM's rules), veto (Attention-SLAM: no keyframe while alpha > "
+                 "the threshold), trigger (a keyframe when alpha < it), both [default: off, or Entropy.mode]")
+      ->type_name("MODE");
+  app.add_option("--entropy-threshold", entropy_threshold,
+                 "threshold on alpha = H(current) / H(first frame after the keyframe) [default: 0.9, or "
+                 "Entropy.threshold]")
+      ->type_name("X")
+      ->check(ExpectNumber());
   app.add_flag("--json", json, "print stats.json instead of the summary");
   if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
   Result<saliency::SaliencySpec> saliency_spec = saliency::SaliencySpec::Parse(saliency_name);
@@ -125,6 +140,23 @@ int RunRun(const std::vector<std::string>& argv) {
   if (Status st = o.system.tracking.weights.Validate(); !st.ok()) {
     PrintError("run", Status::InvalidArgument("--saliency-floor: " + st.message()));
     return kExitUsage;
+  }
+  if (app.count("--entropy") > 0) {
+    o.entropy.mode = ParseEntropyMode(entropy_mode);
+    if (!o.entropy.mode) {
+      PrintError("run", Status::InvalidArgument("--entropy: expected off, veto, trigger or both, got '" +
+                                                entropy_mode + "'"));
+      return kExitUsage;
+    }
+  }
+  if (app.count("--entropy-threshold") > 0) {
+    o.entropy.threshold = entropy_threshold;
+    EntropyKeyFrameOptions check;
+    o.entropy.ApplyTo(&check);
+    if (Status st = check.Validate(); !st.ok()) {
+      PrintError("run", Status::InvalidArgument("--entropy-threshold: " + st.message()));
+      return kExitUsage;
+    }
   }
   if (o.threads != 1 && o.threads != 2) {
     PrintError("run", Status::InvalidArgument("--threads: expected 1 or 2, got " + std::to_string(o.threads)));

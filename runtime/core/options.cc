@@ -1,6 +1,7 @@
 #include "runtime/core/options.h"
 
 #include <charconv>
+#include <cmath>
 #include <string>
 
 namespace attslam {
@@ -31,6 +32,34 @@ Status OrbOptions::Validate() const {
   if (!(min_fast > 0)) return Bad("minThFAST", "> 0", min_fast);
   if (!(min_fast < ini_fast)) {
     return Bad("minThFAST", "< ORBextractor.iniThFAST (" + std::to_string(ini_fast) + ")", min_fast);
+  }
+  return Status::Ok();
+}
+
+std::string_view EntropyModeName(EntropyMode mode) {
+  switch (mode) {
+    case EntropyMode::kOff: return "off";
+    case EntropyMode::kVeto: return "veto";
+    case EntropyMode::kTrigger: return "trigger";
+    case EntropyMode::kBoth: return "both";
+  }
+  return "off";
+}
+
+std::optional<EntropyMode> ParseEntropyMode(std::string_view name) {
+  for (const EntropyMode m : {EntropyMode::kOff, EntropyMode::kVeto, EntropyMode::kTrigger, EntropyMode::kBoth}) {
+    if (name == EntropyModeName(m)) return m;
+  }
+  return std::nullopt;
+}
+
+Status EntropyKeyFrameOptions::Validate() const {
+  // alpha is a ratio of two (normally negative) entropies: positive, 1 at the first frame after a keyframe, and
+  // below 0 only when the current pose is so uncertain that its entropy turned positive. A threshold <= 0 would
+  // never veto anything that matters; NaN or infinity is a typo.
+  if (!(std::isfinite(threshold) && threshold > 0.0)) {
+    return Status::InvalidArgument("Entropy.threshold: expected a finite number > 0 (the paper: 0.9), got " +
+                                   Num(threshold));
   }
   return Status::Ok();
 }

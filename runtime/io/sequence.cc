@@ -56,6 +56,7 @@ Result<Sequence> OpenSequence(const fs::path& path, const OpenSequenceOptions& o
       seq.camera.T_b_c = T_b_c;
       if (seq.camera.rate_hz == 0) seq.camera.rate_hz = euroc.camera.rate_hz;
       seq.orb = settings.orb;
+      seq.entropy = settings.entropy;
       seq.calibration_source = settings.path;
     }
     return seq;
@@ -73,6 +74,7 @@ Result<Sequence> OpenSequence(const fs::path& path, const OpenSequenceOptions& o
   ATTSLAM_ASSIGN_OR_RETURN(Settings settings, ReadOrbSlamSettings(*options.settings, size));
   seq.camera = settings.camera;
   seq.orb = settings.orb;
+  seq.entropy = settings.entropy;
   seq.calibration_source = settings.path;
   return seq;
 }

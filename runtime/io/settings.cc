@@ -142,6 +142,21 @@ Result<Settings> ReadSettings(const cv::FileStorage& storage, const std::string&
   ATTSLAM_ASSIGN_OR_RETURN(s.orb.ini_fast, f.Integer("ORBextractor.iniThFAST"));
   ATTSLAM_ASSIGN_OR_RETURN(s.orb.min_fast, f.Integer("ORBextractor.minThFAST"));
 
+  if (f.Has("Entropy.mode")) {
+    ATTSLAM_ASSIGN_OR_RETURN(const std::string mode, f.Text("Entropy.mode"));
+    s.entropy.mode = ParseEntropyMode(mode);
+    if (!s.entropy.mode) {
+      return f.Error("Entropy.mode: expected \"off\", \"veto\", \"trigger\" or \"both\", found \"" + mode + "\"");
+    }
+  }
+  if (f.Has("Entropy.threshold")) {
+    ATTSLAM_ASSIGN_OR_RETURN(s.entropy.threshold, f.Number("Entropy.threshold"));
+    EntropyKeyFrameOptions entropy;
+    s.entropy.ApplyTo(&entropy);
+    const Status entropy_ok = entropy.Validate();
+    if (!entropy_ok.ok()) return Status(entropy_ok.code(), path + ": " + entropy_ok.message());
+  }
+
   const Status cam_ok = cam.Validate();
   if (!cam_ok.ok()) return Status(cam_ok.code(), path + ": " + cam_ok.message());
   const Status orb_ok = s.orb.Validate();

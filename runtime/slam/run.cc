@@ -17,6 +17,7 @@
 #include "runtime/io/sequence.h"
 #include "runtime/io/text_file.h"
 #include "runtime/io/tum.h"
+#include "runtime/slam/entropy_report.h"
 
 namespace attslam::slam {
 
@@ -68,16 +69,16 @@ Trajectory FinalTrajectory(const Outputs& out, int map_id, bool all_maps) {
 std::string FramesCsv(const Outputs& out) {
   std::ostringstream s;
   s << "index,timestamp_ns,state,tracked,map_id,method,keyframe,matches,local_map_points,orb_ms,matching_ms,pose_ms,"
-       "keyframe_ms,mapping_ms,total_ms,saliency_ms,saliency_age\n";
+       "keyframe_ms,mapping_ms,total_ms,saliency_ms,saliency_age,entropy_h,entropy_alpha\n";
   char buf[256];
   for (const tracking::FrameResult& f : out.frames) {
-    std::snprintf(buf, sizeof(buf), "%lld,%lld,%s,%d,%d,%s,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d\n",
+    std::snprintf(buf, sizeof(buf), "%lld,%lld,%s,%d,%d,%s,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,",
                   static_cast<long long>(f.index), static_cast<long long>(f.stamp),
                   std::string(tracking::TrackingStateName(f.state)).c_str(), f.tracked ? 1 : 0, f.map_id, f.method,
                   f.keyframe ? 1 : 0, f.matches, f.local_map_points, f.timings.orb_ms, f.timings.matching_ms,
                   f.timings.pose_ms, f.timings.keyframe_ms, f.timings.mapping_ms, f.timings.total_ms,
                   f.timings.saliency_ms, f.saliency_age);
-    s << buf;
+    s << buf << OptionalField(f.entropy.h) << ',' << OptionalField(f.entropy.alpha) << '\n';
   }
   return s.str();
 }
@@ -96,6 +97,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   system_options.pin_cores = options.pin_cores;
   system_options.tracking.two_view.seed = options.seed;
   if (sequence.orb) system_options.tracking.orb = *sequence.orb;
+  sequence.entropy.ApplyTo(&system_options.tracking.entropy);
+  options.entropy.ApplyTo(&system_options.tracking.entropy);
   if (sequence.camera.rate_hz > 0) {
     // ORB-SLAM's mMaxFrames is the frame rate: a keyframe at least every second.
     system_options.tracking.keyframes.max_frames = static_cast<int>(std::lround(sequence.camera.rate_hz));
@@ -229,6 +232,17 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
                         {"pose_optimization", TimeStats(pose_ms)},
                         {"keyframe_decision", TimeStats(keyframe_ms)},
                         {"mapping_on_tracking_thread", TimeStats(mapping_ms)}};
+  const std::vector<KeyFrameEntropy> keyframe_entropy = KeyFrameEntropies(out.frames, out.keyframes);
+  const EntropySummary entropy = SummarizeEntropy(system_options.tracking.entropy, out.frames, keyframe_entropy);
+  auto json_or_null = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
+  j["entropy"] = {{"mode", std::string(EntropyModeName(entropy.options.mode))},
+                  {"threshold", entropy.options.threshold},
+                  {"vetoed", entropy.vetoed},
+                  {"triggered", entropy.triggered},
+                  {"keyframes_with_covariance", entropy.keyframes_with_covariance},
+                  {"beta", json_or_null(entropy.beta)},
+                  {"beta_log_det_mean", json_or_null(entropy.beta_log_det_mean)},
+                  {"beta_reading", kBetaReading}};
   const mapping::MappingStats& ms = system->mapping_stats();
   j["mapping"] = {{"keyframes_inserted", ms.keyframes_inserted}, {"keyframes_culled", ms.keyframes_culled},
                   {"points_created", ms.points_created},         {"points_culled", ms.points_culled},
@@ -265,6 +279,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   ATTSLAM_RETURN_IF_ERROR(io::WriteTumTrajectory(options.out / "trajectory.txt", FinalTrajectory(out, -1, true)));
   ATTSLAM_RETURN_IF_ERROR(io::WriteTumTrajectory(options.out / "keyframes.txt", keyframes));
   ATTSLAM_RETURN_IF_ERROR(io::WriteFileAtomic(options.out / "frames.csv", FramesCsv(out)));
+  ATTSLAM_RETURN_IF_ERROR(
+      io::WriteFileAtomic(options.out / "keyframe_entropy.csv", KeyFrameEntropyCsv(keyframe_entropy)));
   ATTSLAM_RETURN_IF_ERROR(io::WriteFileAtomic(options.out / "stats.json", summary.stats_json + "\n"));
   if (!input_error.ok()) return input_error;
   return summary;

@@ -3,9 +3,13 @@
 //   OUT/trajectory.txt  every tracked frame, TUM format, T_w_c of the camera; a frame's pose follows its reference
 //                       keyframe's final pose (T_w_c = (T_c_r T_r_w)^-1), as ORB-SLAM saves trajectories
 //   OUT/keyframes.txt   the keyframes left at the end, TUM format
-//   OUT/frames.csv      one row per frame: state, method, matches, keyframe flag, per-stage times
+//   OUT/frames.csv      one row per frame: state, method, matches, keyframe flag, per-stage times, saliency map age,
+//                       the pose entropy H and the entropy ratio alpha (empty when not computed)
+//   OUT/keyframe_entropy.csv  one row per keyframe made: the log-determinant of its motion's covariance and its
+//                       entropy (slam/entropy_report.h)
 //   OUT/stats.json      counts, tracking-time statistics (mean = total / frames, as the Attention-SLAM paper defines
-//                       mean tracking time), mapping statistics and, with ground truth, the Sim(3) ATE
+//                       mean tracking time), mapping statistics, the entropy criterion's counts and beta and, with
+//                       ground truth, the Sim(3) ATE
 // Every output is written when the run ends, however it ends: at the last frame, on a stop request (Ctrl-C), or at
 // an input error part-way (the error is returned after the files are written, so nothing computed is lost).
 #pragma once
@@ -32,6 +36,8 @@ struct RunOptions {
   std::int64_t max_frames = -1;  // < 0: all
   std::uint64_t seed = 0;        // RANSAC of the initialisation
   SystemOptions system;          // tracking/mapping options (threads and seed above override)
+  // Entropy.* from the command line: over the settings file's, which are over system.tracking.entropy.
+  EntropySettings entropy;
 };
 
 struct RunSummary {

@@ -3,6 +3,7 @@
 # refinement and keyframe insertion; it reaches mapping only through a pipeline port (mapping_client.h).
 attslam_add_layer(tracking
   SOURCES
+    entropy_criterion.cc
     keyframe_decision.cc
     keyframe_insertion.cc
     local_map.cc
@@ -13,4 +14,4 @@ attslam_add_layer(tracking
     tracker.cc
     tracking_state.cc
     two_view_initializer.cc
-  LAYERS core frontend geometry map matching pipeline saliency)
+  LAYERS core eval frontend geometry map matching pipeline saliency)

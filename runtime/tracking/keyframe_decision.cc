@@ -20,9 +20,7 @@ Status KeyFrameDecisionOptions::Validate() const {
 }
 
 KeyFrameVerdict KeyFrameDecision::Decide(const KeyFrameInputs& in) const {
-  if (in.frame_index < in.last_recovery_frame + options_.max_frames && in.map_keyframes > options_.max_frames) {
-    return KeyFrameVerdict::kNo;
-  }
+  if (InRecoveryWindow(in)) return KeyFrameVerdict::kNo;
   const int ref_points = in.map_keyframes <= 2 ? in.reference_points_2 : in.reference_points_3;
   const std::int64_t since = in.frame_index - in.last_keyframe_frame;
   const bool c1a = since >= options_.max_frames;

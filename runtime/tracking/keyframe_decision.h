@@ -8,8 +8,8 @@
 //   insert when (c1a or c1b) and c2, and mapping accepts keyframes; when it does not, a monocular system asks local
 //   BA to stop and inserts nothing this frame. No keyframe in the first max_frames frames after a recovery while
 //   the map holds more than max_frames keyframes.
-// The entropy criterion (next issue) will see the same inputs plus the pose's log-determinant of covariance from
-// pose-only optimisation, and may veto or force the decision: Decide() is where it plugs in.
+// Attention-SLAM's entropy criterion (entropy_criterion.h) acts on Decide()'s verdict: it may veto it, or add a
+// keyframe where MayInsert() holds.
 #pragma once
 
 #include <cstdint>
@@ -35,7 +35,6 @@ struct KeyFrameInputs {
   int reference_points_3 = 0;  // ... by >= 3
   int inliers = 0;
   bool mapping_idle = true;
-  double pose_log_det_covariance = 0.0;  // for the entropy criterion; 0 when unknown
 };
 
 enum class KeyFrameVerdict { kNo, kInsert, kWantedButMappingBusy };
@@ -44,8 +43,15 @@ class KeyFrameDecision {
  public:
   explicit KeyFrameDecision(const KeyFrameDecisionOptions& options) : options_(options) {}
   KeyFrameVerdict Decide(const KeyFrameInputs& in) const;
+  // The preconditions of any inserted keyframe (for one the entropy criterion adds): mapping accepts keyframes and
+  // the frame is outside the no-keyframe window after a recovery. The frame is tracked: Decide is asked only then.
+  bool MayInsert(const KeyFrameInputs& in) const { return in.mapping_idle && !InRecoveryWindow(in); }
 
  private:
+  bool InRecoveryWindow(const KeyFrameInputs& in) const {
+    return in.frame_index < in.last_recovery_frame + options_.max_frames && in.map_keyframes > options_.max_frames;
+  }
+
   KeyFrameDecisionOptions options_;
 };
 

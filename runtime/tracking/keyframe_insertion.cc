@@ -8,10 +8,9 @@ int KeyFrameInserter::ReferenceSlot(const map::LocalMapSnapshot* snapshot, int m
   return slot >= 0 ? slot : snapshot->reference_slot;
 }
 
-KeyFrameVerdict KeyFrameInserter::Decide(const TrackedFrame& frame, const map::SnapshotKeyFrame& reference,
-                                         int map_keyframes, int inliers, bool mapping_idle,
-                                         const kernels::ba::PoseOptimizerResult& pose,
-                                         std::int64_t last_recovery_frame) const {
+KeyFrameChoice KeyFrameInserter::Decide(const TrackedFrame& frame, const map::SnapshotKeyFrame& reference,
+                                        int map_keyframes, int inliers, bool mapping_idle, std::optional<double> alpha,
+                                        std::int64_t last_recovery_frame) const {
   KeyFrameInputs in;
   in.frame_index = frame.index;
   in.last_keyframe_frame = last_keyframe_frame_;
@@ -21,8 +20,10 @@ KeyFrameVerdict KeyFrameInserter::Decide(const TrackedFrame& frame, const map::S
   in.reference_points_3 = reference.points_with_3_observations;
   in.inliers = inliers;
   in.mapping_idle = mapping_idle;
-  in.pose_log_det_covariance = pose.covariance_valid ? pose.log_det_covariance : 0.0;
-  return decision_.Decide(in);
+  KeyFrameChoice choice;
+  choice.verdict = ApplyEntropyCriterion(entropy_options_, decision_.Decide(in), alpha, decision_.MayInsert(in),
+                                         &choice.entropy);
+  return choice;
 }
 
 map::NewKeyFrameMessage KeyFrameInserter::Insert(int map_id, const TrackedFrame& frame,

@@ -6,6 +6,9 @@
 // map (the keyframe sharing the most points with the frame), and by inserting a keyframe (the new one). In a
 // snapshot it is found by id; when the snapshot does not hold it (culled, or out of the local window), the
 // snapshot's newest keyframe stands in.
+//
+// It also keeps the entropy criterion's state (entropy_criterion.h): H_{k+1} of the last keyframe k, taken again
+// whenever a keyframe is made, cleared when the map is given up.
 #pragma once
 
 #include <cstdint>
@@ -13,14 +16,22 @@
 #include "kernels/ba/pose_optimizer.h"
 #include "runtime/map/local_map_snapshot.h"
 #include "runtime/map/messages.h"
+#include "runtime/tracking/entropy_criterion.h"
 #include "runtime/tracking/keyframe_decision.h"
 #include "runtime/tracking/tracked_frame.h"
 
 namespace attslam::tracking {
 
+// A verdict and what the entropy criterion did to ORB-SLAM's.
+struct KeyFrameChoice {
+  KeyFrameVerdict verdict = KeyFrameVerdict::kNo;
+  EntropyEffect entropy = EntropyEffect::kNone;
+};
+
 class KeyFrameInserter {
  public:
-  explicit KeyFrameInserter(const KeyFrameDecisionOptions& options) : decision_(options) {}
+  explicit KeyFrameInserter(const KeyFrameDecisionOptions& options, const EntropyKeyFrameOptions& entropy = {})
+      : decision_(options), entropy_options_(entropy) {}
 
   map::KeyFrameId reference() const { return reference_; }
   void set_reference(map::KeyFrameId id) { reference_ = id; }
@@ -29,18 +40,30 @@ class KeyFrameInserter {
   void KeyFrameMade(std::int64_t frame_index, map::KeyFrameId id) {
     last_keyframe_frame_ = frame_index;
     reference_ = id;
+    entropy_.KeyFrameMade(frame_index);
+  }
+  // The map was given up: no reference keyframe, no H_{k+1}.
+  void MapReset() {
+    reference_ = map::kNoId;
+    entropy_.Clear();
+  }
+
+  // The pose entropy of tracked frame `frame_index`, from its last pose-only solve (entropy_criterion.h). Called
+  // once per tracked frame, before Decide; the first call after a keyframe sets H_{k+1}.
+  FrameEntropy ObserveEntropy(std::int64_t frame_index, const kernels::ba::PoseOptimizerResult& pose) {
+    return entropy_.Observe(frame_index, pose);
   }
 
   // Slot of the reference keyframe in `snapshot` (see above); -1 without a snapshot of map `map_id` or with an
   // empty one.
   int ReferenceSlot(const map::LocalMapSnapshot* snapshot, int map_id) const;
 
-  // The keyframe decision (keyframe_decision.h) for `frame`, tracked with `inliers` inliers against the reference
-  // keyframe `reference` of a map of `map_keyframes` keyframes; `pose`: the last pose refinement, whose covariance
-  // the entropy criterion will read (0 when invalid).
-  KeyFrameVerdict Decide(const TrackedFrame& frame, const map::SnapshotKeyFrame& reference, int map_keyframes,
-                         int inliers, bool mapping_idle, const kernels::ba::PoseOptimizerResult& pose,
-                         std::int64_t last_recovery_frame) const;
+  // The keyframe decision for `frame`, tracked with `inliers` inliers against the reference keyframe `reference`
+  // of a map of `map_keyframes` keyframes: ORB-SLAM's rules (keyframe_decision.h), then the entropy criterion with
+  // the frame's `alpha` (ObserveEntropy; empty: it abstains).
+  KeyFrameChoice Decide(const TrackedFrame& frame, const map::SnapshotKeyFrame& reference, int map_keyframes,
+                        int inliers, bool mapping_idle, std::optional<double> alpha,
+                        std::int64_t last_recovery_frame) const;
 
   // Makes `frame` (tracked against `snapshot`) keyframe ids->Next() of map `map_id`: the message carries its
   // data, pose and per-keypoint matched point ids (kNoId where none); the caller adds the visibility counts. The
@@ -50,6 +73,8 @@ class KeyFrameInserter {
 
  private:
   KeyFrameDecision decision_;
+  EntropyKeyFrameOptions entropy_options_;
+  EntropyReference entropy_;
   map::KeyFrameId reference_ = map::kNoId;
   std::int64_t last_keyframe_frame_ = -1;
 };

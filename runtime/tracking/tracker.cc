@@ -13,6 +13,7 @@ Status TrackerOptions::Validate() const {
   ATTSLAM_RETURN_IF_ERROR(two_view.Validate());
   ATTSLAM_RETURN_IF_ERROR(pose.Validate());
   ATTSLAM_RETURN_IF_ERROR(keyframes.Validate());
+  ATTSLAM_RETURN_IF_ERROR(entropy.Validate());
   ATTSLAM_RETURN_IF_ERROR(weights.Validate());
   if (init_feature_factor < 1 || init_feature_factor > 10) {
     return Status::InvalidArgument("tracking.init_feature_factor: expected 1..10, got " +
@@ -68,7 +69,7 @@ Tracker::Tracker(const TrackerOptions& options, const Camera& camera, MappingPor
       matcher_(kernels::orb::SelectHammingKernels(extractor_->isa()),
                FrameProjector::Make(camera, extractor_->bounds())),
       refiner_(options.pose, camera),
-      keyframes_(options.keyframes) {}
+      keyframes_(options.keyframes, options.entropy) {}
 
 Tracker::~Tracker() = default;
 
@@ -150,11 +151,20 @@ void Tracker::Initialize(FrameResult* result) {
   if (slot < 0) return;  // mapping found too few points after the initial BA and dropped the map
 
   const map::SnapshotKeyFrame& kf = snapshot->keyframes[slot];
+  keyframes_.KeyFrameMade(current_.index, kf.id);
+  // Keyframe 2's covariance, for the keyframe entropies (the uncertainty of xi_1:2): a pose-only solve against
+  // the initial map, as every later keyframe has. Its pose and outlier classification are dropped (the frame
+  // keeps the initial BA's), so tracking proceeds as without it. Keyframe 1, the map's origin, has none.
+  current_.T_c_w = kf.T_c_w;
+  current_.point_slot = kf.point_slot;
+  const SteadyClock::time_point tp = SteadyClock::now();
+  refiner_.Refine(*snapshot, init_extractor_->pyramid(), current_.weights, &current_);
+  result->timings.pose_ms += MsSince(tp);
+  result->entropy = keyframes_.ObserveEntropy(current_.index, refiner_.last_result());
   current_.T_c_w = kf.T_c_w;
   current_.point_slot = kf.point_slot;
   current_.outlier.assign(current_.point_slot.size(), 0);
   current_.StoreIds(*snapshot);
-  keyframes_.KeyFrameMade(current_.index, kf.id);
   state_.OnInitialized();
   motion_.Invalidate();
   result->initialized_here = true;
@@ -274,14 +284,17 @@ void Tracker::Lost(FrameResult* result) {
 }
 
 void Tracker::MaybeInsertKeyFrame(FrameResult* result) {
+  // The frame is tracked, so its last solve was the local-map refinement.
+  result->entropy = keyframes_.ObserveEntropy(current_.index, refiner_.last_result());
   const int ref_slot = ReferenceKeyFrameSlot();
   if (ref_slot < 0) return;
   const map::LocalMapSnapshot& snapshot = *local_map_.snapshot();
-  const KeyFrameVerdict verdict =
+  const KeyFrameChoice choice =
       keyframes_.Decide(current_, snapshot.keyframes[ref_slot], snapshot.map_keyframes, result->matches,
-                        mapping_.AcceptsKeyFrames(), refiner_.last_result(), state_.last_recovery_frame());
-  if (verdict == KeyFrameVerdict::kWantedButMappingBusy) mapping_.InterruptBundleAdjustment();
-  if (verdict != KeyFrameVerdict::kInsert) return;
+                        mapping_.AcceptsKeyFrames(), result->entropy.alpha, state_.last_recovery_frame());
+  result->entropy_effect = choice.entropy;
+  if (choice.verdict == KeyFrameVerdict::kWantedButMappingBusy) mapping_.InterruptBundleAdjustment();
+  if (choice.verdict != KeyFrameVerdict::kInsert) return;
 
   map::NewKeyFrameMessage message = keyframes_.Insert(state_.map_id(), current_, snapshot, &keyframe_ids_);
   local_map_.TakeVisibility(&message.visibility);
@@ -297,7 +310,7 @@ void Tracker::Reset(FrameResult* result) {
   initializer_.Restart();
   motion_.Invalidate();
   last_valid_ = false;
-  keyframes_.set_reference(map::kNoId);
+  keyframes_.MapReset();
   result->reset_here = true;
 }
 

@@ -22,7 +22,8 @@
 //      ok / lost        the state's searches in order until one gives a pose (each refined), then the local
 //                       map (refined again). Tracked: the motion model is updated. Not tracked: lost, and after
 //                       the reset rule the map is given up and initialisation starts over on a new map.
-//   4. The keyframe decision and, if positive, a NewKeyFrameMessage; when mapping is busy, a BA interrupt.
+//   4. The pose entropy of the frame (entropy_criterion.h), the keyframe decision (ORB-SLAM's rules, then the
+//      entropy criterion when on) and, if positive, a NewKeyFrameMessage; when mapping is busy, a BA interrupt.
 // Nothing here blocks on mapping except the one wait for the snapshot of a freshly initialised map.
 #pragma once
 
@@ -44,6 +45,7 @@
 #include "runtime/map/messages.h"
 #include "runtime/matching/matcher.h"
 #include "runtime/saliency/keypoint_weights.h"
+#include "runtime/tracking/entropy_criterion.h"
 #include "runtime/tracking/keyframe_decision.h"
 #include "runtime/tracking/keyframe_insertion.h"
 #include "runtime/tracking/local_map.h"
@@ -74,6 +76,7 @@ struct TrackerOptions {
   int lost_frames_before_reset = 40;
   kernels::ba::PoseOptimizerOptions pose;
   KeyFrameDecisionOptions keyframes;
+  EntropyKeyFrameOptions entropy;   // Attention-SLAM's entropy-ratio criterion; off: ORB-SLAM's rules alone
   saliency::WeightOptions weights;  // w = (p + b) / 255 when the frame comes with a saliency map
   Status Validate() const;
 };
@@ -115,6 +118,11 @@ struct FrameResult {
   // refines it (ORB-SLAM's trajectory output); reference_kf is kNoId when the keyframe was not at hand.
   map::KeyFrameId reference_kf = map::kNoId;
   SE3d T_c_r;
+  // The pose entropy of the frame's last pose-only solve (entropy_criterion.h), computed in every mode; empty for
+  // frames not tracked. The initialising frame (keyframe 2) has H from a pose-only solve against the initial map
+  // made for this purpose (its pose stays the initial BA's), and no alpha.
+  FrameEntropy entropy;
+  EntropyEffect entropy_effect = EntropyEffect::kNone;  // what the criterion did to ORB-SLAM's verdict
   FrameTimings timings;
 };
 

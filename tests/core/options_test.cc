@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
+#include <utility>
 
 namespace attslam {
 namespace {
@@ -56,6 +58,59 @@ TEST(OrbOptions, EachBadFieldIsNamed) {
     EXPECT_EQ(st.code(), StatusCode::kInvalidArgument) << c.message;
     EXPECT_EQ(st.message(), c.message);
   }
+}
+
+TEST(EntropyKeyFrameOptions, ModesByNameAndThresholdValidation) {
+  for (const auto& [name, mode] : {std::pair{"off", EntropyMode::kOff}, std::pair{"veto", EntropyMode::kVeto},
+                                   std::pair{"trigger", EntropyMode::kTrigger}, std::pair{"both", EntropyMode::kBoth}}) {
+    EXPECT_EQ(ParseEntropyMode(name), mode) << name;
+    EXPECT_EQ(EntropyModeName(mode), name);
+  }
+  for (const char* bad : {"", "Veto", "on", "veto ", "none"}) EXPECT_FALSE(ParseEntropyMode(bad).has_value()) << bad;
+
+  EntropyKeyFrameOptions o;
+  EXPECT_EQ(o.mode, EntropyMode::kOff);  // the baseline unless asked
+  EXPECT_EQ(o.threshold, 0.9);           // the paper's
+  EXPECT_TRUE(o.Validate().ok());
+  EXPECT_FALSE(o.vetoes());
+  EXPECT_FALSE(o.triggers());
+  o.mode = EntropyMode::kVeto;
+  EXPECT_TRUE(o.vetoes() && !o.triggers());
+  o.mode = EntropyMode::kTrigger;
+  EXPECT_TRUE(!o.vetoes() && o.triggers());
+  o.mode = EntropyMode::kBoth;
+  EXPECT_TRUE(o.vetoes() && o.triggers());
+  o.threshold = 1e-9;
+  EXPECT_TRUE(o.Validate().ok());
+  o.threshold = 3.0;
+  EXPECT_TRUE(o.Validate().ok());
+  for (const auto& [t, text] : {std::pair{0.0, "0"}, std::pair{-0.9, "-0.9"},
+                                std::pair{std::numeric_limits<double>::quiet_NaN(), "nan"},
+                                std::pair{std::numeric_limits<double>::infinity(), "inf"}}) {
+    o.threshold = t;
+    const Status s = o.Validate();
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(s.message(), std::string("Entropy.threshold: expected a finite number > 0 (the paper: 0.9), got ") + text);
+  }
+}
+
+TEST(EntropySettings, ApplyToOverwritesOnlyWhatIsSet) {
+  EntropyKeyFrameOptions o;
+  o.mode = EntropyMode::kTrigger;
+  o.threshold = 0.8;
+  EntropySettings{}.ApplyTo(&o);
+  EXPECT_EQ(o.mode, EntropyMode::kTrigger);
+  EXPECT_EQ(o.threshold, 0.8);
+  EntropySettings file;
+  file.mode = EntropyMode::kVeto;
+  file.ApplyTo(&o);
+  EXPECT_EQ(o.mode, EntropyMode::kVeto);
+  EXPECT_EQ(o.threshold, 0.8);
+  EntropySettings cli;
+  cli.threshold = 0.95;
+  cli.ApplyTo(&o);
+  EXPECT_EQ(o.mode, EntropyMode::kVeto);
+  EXPECT_EQ(o.threshold, 0.95);
 }
 
 }  // namespace

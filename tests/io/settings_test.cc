@@ -113,6 +113,36 @@ TEST_F(OrbSlamSettings, BadValues) {
   EXPECT_EQ(pinhole->camera.model, CameraModelType::kPinholeRadtan);
 }
 
+// Entropy.* (Attention-SLAM's entropy keyframes): optional, each key on its own; bad values name file and key.
+TEST_F(OrbSlamSettings, EntropyKeysAreOptionalAndValidated) {
+  const Result<Settings> none = ReadOrbSlamSettings(kEurocSettings);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->entropy.mode.has_value());
+  EXPECT_FALSE(none->entropy.threshold.has_value());
+
+  const std::string base = testing::ReadText(kEurocSettings);
+  Result<Settings> s = Read(base + "\nEntropy.mode: \"veto\"\nEntropy.threshold: 0.85\n");
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->entropy.mode, EntropyMode::kVeto);
+  EXPECT_EQ(s->entropy.threshold, 0.85);
+  s = Read(base + "\nEntropy.mode: \"both\"\n");
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->entropy.mode, EntropyMode::kBoth);
+  EXPECT_FALSE(s->entropy.threshold.has_value());  // left to the command line or the default
+  s = Read(base + "\nEntropy.threshold: 1\n");   // an integer is a number
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->entropy.threshold, 1.0);
+  EXPECT_FALSE(s->entropy.mode.has_value());
+
+  EXPECT_EQ(Error(base + "\nEntropy.mode: \"sometimes\"\n"),
+            path_.string() + ": Entropy.mode: expected \"off\", \"veto\", \"trigger\" or \"both\", found \"sometimes\"");
+  EXPECT_THAT(Error(base + "\nEntropy.mode: 1\n"), HasSubstr(": Entropy.mode: expected a string, found 1"));
+  EXPECT_EQ(Error(base + "\nEntropy.threshold: -0.5\n"),
+            path_.string() + ": Entropy.threshold: expected a finite number > 0 (the paper: 0.9), got -0.5");
+  EXPECT_THAT(Error(base + "\nEntropy.threshold: \"high\"\n"),
+              HasSubstr(": Entropy.threshold: expected a number, found the string 'high'"));
+}
+
 TEST_F(OrbSlamSettings, KannalaBrandt8) {
   const std::string text =
       "%YAML:1.0\nCamera.type: \"KannalaBrandt8\"\nCamera.fx: 190.97847715128717\nCamera.fy: 190.9733070521226\n"

@@ -33,3 +33,6 @@ set_tests_properties(slam.digest.builtin_default slam.digest.euroc_v1_01_micro s
   PROPERTIES LABELS integration SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 1200)
 attslam_add_test(test_slam_saliency_run SOURCES saliency_run_test.cc LIBS attslam::runtime nlohmann_json::nlohmann_json
                  LABEL integration)
+attslam_add_test(test_slam_entropy_report SOURCES entropy_report_test.cc LIBS attslam::runtime LABEL unit)
+attslam_add_test(test_slam_entropy_run SOURCES entropy_run_test.cc LIBS attslam::runtime nlohmann_json::nlohmann_json
+                 LABEL integration)

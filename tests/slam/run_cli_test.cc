@@ -75,6 +75,33 @@ TEST(RunCli, BadSaliencyOptionsNameTheFlagOrTheFile) {
   fs::remove_all(dir);
 }
 
+// Bad entropy flags are command-line errors (exit 2) naming the flag, found before anything is rendered or run.
+TEST(RunCli, BadEntropyOptionsNameTheFlag) {
+  const fs::path dir = TempDir("entropy");
+  const std::string out = " --out " + (dir / "out").string() + " --max-frames 5";
+  CliRun r = Attslam("--entropy sometimes" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("attslam run: invalid argument: --entropy: expected off, veto, trigger or both, got "
+                       "'sometimes'"),
+            std::string::npos)
+      << r.out;
+  r = Attslam("--entropy VETO" + out);  // names are exact
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--entropy: expected off"), std::string::npos) << r.out;
+  r = Attslam("--entropy veto --entropy-threshold 0" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--entropy-threshold: Entropy.threshold: expected a finite number > 0"), std::string::npos)
+      << r.out;
+  r = Attslam("--entropy-threshold -1" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--entropy-threshold"), std::string::npos) << r.out;
+  r = Attslam("--entropy-threshold high" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--entropy-threshold: expected a number, got 'high'"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "out")) << "nothing runs on a bad command line";
+  fs::remove_all(dir);
+}
+
 TEST(RunCli, CtrlCStopsAndStillWritesEverything) {
   const fs::path dir = TempDir("sigint");
   // The built-in sequence, rendered by the command itself, then tracked; SIGINT arrives while tracking.

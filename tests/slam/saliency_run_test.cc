@@ -33,6 +33,22 @@ std::string ReadFile(const fs::path& p) {
   return s.str();
 }
 
+// Field `column` of a CSV line (no quoting in frames.csv), and the column of `name` in its header (-1: none).
+std::string Field(const std::string& line, int column) {
+  std::stringstream ss(line);
+  std::string field;
+  for (int i = 0; i <= column; ++i) std::getline(ss, field, ',');
+  return field;
+}
+int Column(const std::string& header, const std::string& name) {
+  std::stringstream ss(header);
+  std::string field;
+  for (int i = 0; std::getline(ss, field, ','); ++i) {
+    if (field == name) return i;
+  }
+  return -1;
+}
+
 class SaliencyRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -102,11 +118,12 @@ TEST_F(SaliencyRun, PrecomputedMapsGiveTheSameRunAsTheSourceInlineAndDifferFromT
     std::ifstream csv(root_ / dir / "frames.csv");
     std::string line;
     std::getline(csv, line);
-    ASSERT_EQ(line.substr(line.rfind(',') + 1), "saliency_age");
+    const int column = Column(line, "saliency_age");
+    ASSERT_GE(column, 0) << line;
     int rows = 0;
     while (std::getline(csv, line)) {
       ++rows;
-      EXPECT_EQ(line.substr(line.rfind(',') + 1), age) << dir << ": " << line;
+      EXPECT_EQ(Field(line, column), age) << dir << ": " << line;
     }
     EXPECT_EQ(rows, static_cast<int>(stamps_.size()));
   }

@@ -1,5 +1,6 @@
 # Tracking tests: each part of the tracker driven directly with hand-built frames, snapshots and poses.
-attslam_add_test(test_tracking_keyframe_decision SOURCES keyframe_decision_test.cc LIBS attslam::runtime LABEL unit)
+attslam_add_test(test_tracking_keyframe_decision SOURCES keyframe_decision_test.cc entropy_criterion_test.cc
+                 LIBS attslam::runtime LABEL unit)
 attslam_add_test(test_tracking_parts
   SOURCES motion_model_test.cc tracking_state_test.cc mapping_client_test.cc snapshot_matcher_test.cc
           local_map_test.cc pose_refinement_test.cc weighted_pose_test.cc two_view_initializer_test.cc

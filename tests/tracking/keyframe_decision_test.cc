@@ -162,6 +162,27 @@ TEST(KeyFrameDecision, BusyMappingTurnsEveryWantedKeyFrameIntoAnInterrupt) {
   }
 }
 
+// The preconditions of a keyframe the entropy criterion adds: mapping accepts it, and the recovery window (the same
+// boundaries as Decide's) is over; the ORB-SLAM clauses c1 and c2 play no part.
+TEST(KeyFrameDecision, MayInsertIsMappingIdleOutsideTheRecoveryWindow) {
+  const KeyFrameDecision d(Options(/*min_frames=*/0, /*max_frames=*/20));
+  KeyFrameInputs in = Passing();
+  in.inliers = 80;  // c2 fails: Decide says no, MayInsert does not care
+  EXPECT_EQ(d.Decide(in), KeyFrameVerdict::kNo);
+  EXPECT_TRUE(d.MayInsert(in));
+  in.mapping_idle = false;
+  EXPECT_FALSE(d.MayInsert(in));
+  in.mapping_idle = true;
+  in.map_keyframes = 21;
+  in.last_recovery_frame = in.frame_index - 19;
+  EXPECT_FALSE(d.MayInsert(in));
+  in.last_recovery_frame = in.frame_index - 20;
+  EXPECT_TRUE(d.MayInsert(in));
+  in.last_recovery_frame = in.frame_index - 1;
+  in.map_keyframes = 20;  // a small map: no window
+  EXPECT_TRUE(d.MayInsert(in));
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 // Validate
 

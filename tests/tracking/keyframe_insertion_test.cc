@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <vector>
 
 #include "runtime/tracking/tracking_state.h"
@@ -48,24 +49,24 @@ TEST(KeyFrameInserter, DecideSeesTheFrameTheReferenceAndTheMapping) {
   ref.points_with_3_observations = 50;
   TrackedFrame f;
   f.index = 101;  // c1b: one frame after the keyframe, mapping idle
-  const kernels::ba::PoseOptimizerResult pose;
+  const std::optional<double> alpha;  // the entropy criterion abstains (and is off): ORB-SLAM's rules alone
   constexpr std::int64_t kNone = TrackingStateMachine::kNoRecovery;
   // 40 inliers: below 0.9 * 200 (the 2-observation count, for a map of 2 keyframes) and 0.9 * 50 = 45 (the
   // 3-observation count, for 3 keyframes or more).
-  EXPECT_EQ(k.Decide(f, ref, 2, 40, true, pose, kNone), KeyFrameVerdict::kInsert);
-  EXPECT_EQ(k.Decide(f, ref, 3, 40, true, pose, kNone), KeyFrameVerdict::kInsert);
+  EXPECT_EQ(k.Decide(f, ref, 2, 40, true, alpha, kNone).verdict, KeyFrameVerdict::kInsert);
+  EXPECT_EQ(k.Decide(f, ref, 3, 40, true, alpha, kNone).verdict, KeyFrameVerdict::kInsert);
   // 46 inliers: below 180 with 2 keyframes, not below 45 with 3: the map size picks the reference count.
-  EXPECT_EQ(k.Decide(f, ref, 2, 46, true, pose, kNone), KeyFrameVerdict::kInsert);
-  EXPECT_EQ(k.Decide(f, ref, 3, 46, true, pose, kNone), KeyFrameVerdict::kNo);
+  EXPECT_EQ(k.Decide(f, ref, 2, 46, true, alpha, kNone).verdict, KeyFrameVerdict::kInsert);
+  EXPECT_EQ(k.Decide(f, ref, 3, 46, true, alpha, kNone).verdict, KeyFrameVerdict::kNo);
   // 15 inliers: not more than min_inliers.
-  EXPECT_EQ(k.Decide(f, ref, 3, 15, true, pose, kNone), KeyFrameVerdict::kNo);
+  EXPECT_EQ(k.Decide(f, ref, 3, 15, true, alpha, kNone).verdict, KeyFrameVerdict::kNo);
   // Busy mapping: c1b fails; c1a needs 20 frames since the last keyframe (frame 100).
-  EXPECT_EQ(k.Decide(f, ref, 3, 40, false, pose, kNone), KeyFrameVerdict::kNo);
+  EXPECT_EQ(k.Decide(f, ref, 3, 40, false, alpha, kNone).verdict, KeyFrameVerdict::kNo);
   f.index = 120;
-  EXPECT_EQ(k.Decide(f, ref, 3, 40, false, pose, kNone), KeyFrameVerdict::kWantedButMappingBusy);
+  EXPECT_EQ(k.Decide(f, ref, 3, 40, false, alpha, kNone).verdict, KeyFrameVerdict::kWantedButMappingBusy);
   // A recovery 5 frames ago in a map of 30 keyframes: no keyframe.
-  EXPECT_EQ(k.Decide(f, ref, 30, 40, true, pose, 115), KeyFrameVerdict::kNo);
-  EXPECT_EQ(k.Decide(f, ref, 30, 40, true, pose, 100), KeyFrameVerdict::kInsert);
+  EXPECT_EQ(k.Decide(f, ref, 30, 40, true, alpha, 115).verdict, KeyFrameVerdict::kNo);
+  EXPECT_EQ(k.Decide(f, ref, 30, 40, true, alpha, 100).verdict, KeyFrameVerdict::kInsert);
 }
 
 TEST(KeyFrameInserter, InsertBuildsTheMessageAndTheNewKeyFrameBecomesTheReference) {
