@@ -4,10 +4,13 @@ attslam_add_layer(eval
   SOURCES
     alignment.cc
     association.cc
+    compare_report.cc
+    compare_table.cc
     entropy.cc
     evaluate.cc
     metrics.cc
     saliency_eval.cc
     saliency_metrics.cc
     stats.cc
-  LAYERS core saliency)
+  LAYERS core saliency
+  PRIVATE_LIBS nlohmann_json::nlohmann_json)

@@ -1,5 +1,8 @@
 # tests for runtime/eval
 attslam_add_test(test_eval_entropy SOURCES test_entropy.cc LIBS attslam::eval LABELS "unit")
+attslam_add_test(test_eval_compare_table SOURCES test_compare_table.cc LIBS attslam::eval LABELS "unit")
+attslam_add_test(test_eval_compare_report SOURCES test_compare_report.cc
+  LIBS attslam::eval nlohmann_json::nlohmann_json LABELS "unit")
 attslam_add_test(test_eval_stats SOURCES test_stats.cc LIBS attslam::runtime LABELS "unit")
 attslam_add_test(test_eval_association SOURCES test_association.cc LIBS attslam::runtime LABELS "unit")
 attslam_add_test(test_eval_alignment SOURCES test_alignment.cc LIBS attslam::runtime LABELS "unit")
