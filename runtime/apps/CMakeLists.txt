@@ -2,16 +2,19 @@
 # the top layer, attslam_apps, so tests can drive them in-process as well as through the binary.
 attslam_add_layer(apps
   SOURCES
+    child_process.cc
     cli.cc
     cmd_info.cc
     cmd_synth.cc
     cmd_eval.cc
     cmd_orb.cc
     cmd_ba.cc
+    cmd_compare.cc
     cmd_run.cc
     cmd_model.cc
     cmd_model_score.cc
     cmd_saliency.cc
+    compare_plan.cc
     model_files.cc
   LAYERS eval frontend io saliency slam synth
   PUBLIC_LIBS CLI11::CLI11

@@ -33,4 +33,7 @@ int RunModel(const std::vector<std::string>& argv);
 CommandText SaliencyCommandText();
 int RunSaliency(const std::vector<std::string>& argv);
 
+CommandText CompareCommandText();
+int RunCompare(const std::vector<std::string>& argv);
+
 }  // namespace attslam::cli

@@ -24,6 +24,7 @@ std::vector<Command> AllCommands() {
       {&RunCommandText, &RunRun},
       {&ModelCommandText, &RunModel},
       {&SaliencyCommandText, &RunSaliency},
+      {&CompareCommandText, &RunCompare},
   };
 }
 
