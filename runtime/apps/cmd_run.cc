@@ -108,13 +108,14 @@ int RunRun(const std::vector<std::string>& argv) {
   app.add_option("--saliency", saliency_name,
                  "saliency source of the keypoint weights: none (ORB-SLAM baseline), salnavnet, salnavnet-f32, "
                  "centre, spectral or maps:DIR (Attention-SLAM). With --threads 2 the maps are computed beside mapping "
-                 "on the second core; with --threads 1 before each frame")
-      ->type_name("SOURCE")
-      ->capture_default_str();
-  app.add_option("--saliency-floor", o.system.tracking.weights.floor, "b in the weight w = (p + b) / 255, 0..255")
+                 "on the second core; with --threads 1 before each frame [default: Saliency.source of --config, "
+                 "else none]")
+      ->type_name("SOURCE");
+  saliency::WeightOptions floor_flag = o.system.tracking.weights;
+  app.add_option("--saliency-floor", floor_flag.floor,
+                 "b in the weight w = (p + b) / 255, 0..255 [default: Saliency.floor of --config, else 64]")
       ->type_name("B")
-      ->check(ExpectNumber())
-      ->capture_default_str();
+      ->check(ExpectNumber());
   app.add_option("--model-dir", o.system.model_dir, "folder of salnavnet_lite_{int8,f32}.safetensors")
       ->type_name("DIR")
       ->capture_default_str();
@@ -136,11 +137,12 @@ int RunRun(const std::vector<std::string>& argv) {
     PrintError("run", saliency_spec.status().WithContext("--saliency"));
     return kExitUsage;
   }
-  o.system.saliency = *saliency_spec;
-  if (Status st = o.system.tracking.weights.Validate(); !st.ok()) {
+  if (app.count("--saliency") > 0) o.saliency = *saliency_spec;
+  if (Status st = floor_flag.Validate(); !st.ok()) {
     PrintError("run", Status::InvalidArgument("--saliency-floor: " + st.message()));
     return kExitUsage;
   }
+  if (app.count("--saliency-floor") > 0) o.saliency_floor = floor_flag.floor;
   if (app.count("--entropy") > 0) {
     o.entropy.mode = ParseEntropyMode(entropy_mode);
     if (!o.entropy.mode) {

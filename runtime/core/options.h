@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "kernels/common/status.h"
@@ -47,6 +48,13 @@ struct EntropySettings {
     if (mode) options->mode = *mode;
     if (threshold) options->threshold = *threshold;
   }
+};
+
+// Saliency.* as a settings file gives them, each optional. The source stays text here (core knows no saliency
+// sources); the run parses it and names the file when it is wrong.
+struct SaliencySettings {
+  std::optional<std::string> source;  // Saliency.source: none, salnavnet, salnavnet-f32, centre, spectral, maps:DIR
+  std::optional<double> floor;        // Saliency.floor: b in w = (p + b) / 255, 0..255
 };
 
 }  // namespace attslam

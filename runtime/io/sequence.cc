@@ -57,6 +57,7 @@ Result<Sequence> OpenSequence(const fs::path& path, const OpenSequenceOptions& o
       if (seq.camera.rate_hz == 0) seq.camera.rate_hz = euroc.camera.rate_hz;
       seq.orb = settings.orb;
       seq.entropy = settings.entropy;
+      seq.saliency = settings.saliency;
       seq.calibration_source = settings.path;
     }
     return seq;
@@ -75,6 +76,7 @@ Result<Sequence> OpenSequence(const fs::path& path, const OpenSequenceOptions& o
   seq.camera = settings.camera;
   seq.orb = settings.orb;
   seq.entropy = settings.entropy;
+  seq.saliency = settings.saliency;
   seq.calibration_source = settings.path;
   return seq;
 }

@@ -35,6 +35,7 @@ struct Sequence {
   CameraCalibration camera;        // validated
   std::optional<OrbOptions> orb;   // from the settings file, when one was given
   EntropySettings entropy;         // Entropy.* of the settings file (empty without one)
+  SaliencySettings saliency;       // Saliency.* of the settings file (empty without one)
   std::optional<Trajectory> ground_truth;
   std::string calibration_source;  // the file the intrinsics came from, for messages
 

@@ -157,6 +157,18 @@ Result<Settings> ReadSettings(const cv::FileStorage& storage, const std::string&
     if (!entropy_ok.ok()) return Status(entropy_ok.code(), path + ": " + entropy_ok.message());
   }
 
+  if (f.Has("Saliency.source")) {
+    ATTSLAM_ASSIGN_OR_RETURN(s.saliency.source, f.Text("Saliency.source"));
+  }
+  if (f.Has("Saliency.floor")) {
+    ATTSLAM_ASSIGN_OR_RETURN(const double floor, f.Number("Saliency.floor"));
+    if (floor < 0.0 || floor > 255.0) {
+      return f.Error("Saliency.floor: expected a number in 0..255 (b in w = (p + b) / 255), found " +
+                     FormatDouble(floor));
+    }
+    s.saliency.floor = floor;
+  }
+
   const Status cam_ok = cam.Validate();
   if (!cam_ok.ok()) return Status(cam_ok.code(), path + ": " + cam_ok.message());
   const Status orb_ok = s.orb.Validate();

@@ -12,6 +12,9 @@
 //   ORBextractor.nFeatures, scaleFactor, nLevels, iniThFAST, minThFAST   required, as in ORB-SLAM2
 //   Entropy.mode: "off" | "veto" | "trigger" | "both"   optional (Attention-SLAM's entropy keyframes; core/options.h)
 //   Entropy.threshold                              optional, a number > 0 (the paper's 0.9 by default)
+//   Saliency.source: "none" | "salnavnet" | ...    optional, the text `attslam run --saliency` takes (checked when the
+//                                                  run starts: runtime/saliency/source_spec.h)
+//   Saliency.floor                                 optional, b in w = (p + b) / 255, a number in 0..255
 //
 // ORB-SLAM3's "File.version: "1.0"" layout names the intrinsics Camera1.fx ... Camera1.k1 ...; it is read too.
 // Messages name the file and the field ("EuRoC.yaml: missing field Camera.fx (a number)").
@@ -33,6 +36,7 @@ struct Settings {
   CameraCalibration camera;           // validated; T_b_c is identity (settings files carry no extrinsics for monocular)
   OrbOptions orb;                     // validated
   EntropySettings entropy;            // what the file sets of Entropy.*, validated
+  SaliencySettings saliency;          // what the file sets of Saliency.* (the floor validated)
   bool rgb = true;                    // Camera.RGB: colour order of colour input, 1 = RGB, 0 = BGR
   bool image_size_from_file = false;  // Camera.width/height were in the file (else from `dataset_size`)
 };

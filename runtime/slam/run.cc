@@ -99,6 +99,16 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   if (sequence.orb) system_options.tracking.orb = *sequence.orb;
   sequence.entropy.ApplyTo(&system_options.tracking.entropy);
   options.entropy.ApplyTo(&system_options.tracking.entropy);
+  if (sequence.saliency.source) {
+    Result<saliency::SaliencySpec> spec = saliency::SaliencySpec::Parse(*sequence.saliency.source);
+    if (!spec.ok()) {
+      return Status(spec.status().code(), sequence.calibration_source + ": Saliency.source: " + spec.status().message());
+    }
+    system_options.saliency = *spec;
+  }
+  if (sequence.saliency.floor) system_options.tracking.weights.floor = *sequence.saliency.floor;
+  if (options.saliency) system_options.saliency = *options.saliency;
+  if (options.saliency_floor) system_options.tracking.weights.floor = *options.saliency_floor;
   if (sequence.camera.rate_hz > 0) {
     // ORB-SLAM's mMaxFrames is the frame rate: a keyframe at least every second.
     system_options.tracking.keyframes.max_frames = static_cast<int>(std::lround(sequence.camera.rate_hz));
@@ -211,8 +221,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   // Mean tracking time as the Attention-SLAM paper defines it: total tracking time / frames.
   j["tracking_time_ms"] = TimeStats(total_ms);
   j["tracking_time_ms"]["total"] = std::accumulate(total_ms.begin(), total_ms.end(), 0.0);
-  j["saliency"] = {{"source", options.system.saliency.ToString()},
-                   {"floor", options.system.tracking.weights.floor}};
+  j["saliency"] = {{"source", system_options.saliency.ToString()},
+                   {"floor", system_options.tracking.weights.floor}};
   // The second core's load: CPU seconds of the threads beside tracking over the run's wall time.
   j["cpu_s"] = {{"wall", wall_s}, {"mapping_thread", system->mapping_cpu_s()}};
   if (const SaliencyStageStats* st = system->saliency_stage_stats()) {

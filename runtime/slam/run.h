@@ -38,6 +38,10 @@ struct RunOptions {
   SystemOptions system;          // tracking/mapping options (threads and seed above override)
   // Entropy.* from the command line: over the settings file's, which are over system.tracking.entropy.
   EntropySettings entropy;
+  // --saliency and --saliency-floor, when given: over the settings file's Saliency.*, which are over
+  // system.saliency and system.tracking.weights.floor.
+  std::optional<saliency::SaliencySpec> saliency;
+  std::optional<double> saliency_floor;
 };
 
 struct RunSummary {

@@ -143,6 +143,30 @@ TEST_F(OrbSlamSettings, EntropyKeysAreOptionalAndValidated) {
               HasSubstr(": Entropy.threshold: expected a number, found the string 'high'"));
 }
 
+// Saliency.* (Attention-SLAM's weights): optional; the source stays text for the run to parse, the floor is checked.
+TEST_F(OrbSlamSettings, SaliencyKeysAreOptionalAndTheFloorIsChecked) {
+  const Result<Settings> none = ReadOrbSlamSettings(kEurocSettings);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->saliency.source.has_value());
+  EXPECT_FALSE(none->saliency.floor.has_value());
+
+  const std::string base = testing::ReadText(kEurocSettings);
+  Result<Settings> s = Read(base + "\nSaliency.source: \"maps:/data/salient\"\nSaliency.floor: 32\n");
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->saliency.source, "maps:/data/salient");
+  EXPECT_EQ(s->saliency.floor, 32.0);
+  s = Read(base + "\nSaliency.floor: 0\n");
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->saliency.floor, 0.0);
+  EXPECT_FALSE(s->saliency.source.has_value());
+
+  EXPECT_EQ(Error(base + "\nSaliency.floor: 300\n"),
+            path_.string() + ": Saliency.floor: expected a number in 0..255 (b in w = (p + b) / 255), found 300");
+  EXPECT_EQ(Error(base + "\nSaliency.floor: -1\n"),
+            path_.string() + ": Saliency.floor: expected a number in 0..255 (b in w = (p + b) / 255), found -1");
+  EXPECT_THAT(Error(base + "\nSaliency.source: 3\n"), HasSubstr(": Saliency.source: expected a string, found 3"));
+}
+
 TEST_F(OrbSlamSettings, KannalaBrandt8) {
   const std::string text =
       "%YAML:1.0\nCamera.type: \"KannalaBrandt8\"\nCamera.fx: 190.97847715128717\nCamera.fy: 190.9733070521226\n"

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <system_error>
@@ -93,6 +94,45 @@ class SaliencyRun : public ::testing::Test {
 fs::path SaliencyRun::root_;
 std::vector<TimestampNs> SaliencyRun::stamps_;
 
+// Saliency.source and Saliency.floor of a settings file choose the weights when the command line does not; the
+// command line's (RunOptions::saliency, saliency_floor) win; a source the file names wrongly stops the run before
+// any frame, naming the file and the key.
+TEST_F(SaliencyRun, SettingsFileChoosesTheSourceAndTheCommandLineWins) {
+  const std::string euroc = ReadFile(fs::path(ATTSLAM_IO_TEST_DATA) / "EuRoC.yaml");  // the synth camera is cam0's
+  ASSERT_FALSE(euroc.empty());
+  const fs::path settings = root_ / "attention.yaml";
+  std::ofstream(settings) << euroc << "\nSaliency.source: \"centre\"\nSaliency.floor: 32\n";
+  auto run = [&](const fs::path& out, std::optional<saliency::SaliencySpec> cli_source,
+                 std::optional<double> cli_floor) {
+    RunOptions o;
+    o.sequence = root_ / "sequence";
+    o.settings = settings;
+    o.out = out;
+    o.max_frames = 20;
+    o.saliency = std::move(cli_source);
+    o.saliency_floor = cli_floor;
+    return RunSequence(o);
+  };
+  auto from_file = run(root_ / "settings_file", std::nullopt, std::nullopt);
+  ASSERT_TRUE(from_file.ok()) << from_file.status().message();
+  nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "settings_file" / "stats.json"));
+  EXPECT_EQ(j["saliency"]["source"], "centre");
+  EXPECT_EQ(j["saliency"]["floor"], 32.0);
+
+  auto from_cli = run(root_ / "settings_cli", saliency::SaliencySpec{}, 100.0);
+  ASSERT_TRUE(from_cli.ok()) << from_cli.status().message();
+  j = nlohmann::json::parse(ReadFile(root_ / "settings_cli" / "stats.json"));
+  EXPECT_EQ(j["saliency"]["source"], "none");
+  EXPECT_EQ(j["saliency"]["floor"], 100.0);
+
+  std::ofstream(settings) << euroc << "\nSaliency.source: \"gaze\"\n";
+  auto bad = run(root_ / "settings_bad", std::nullopt, std::nullopt);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find(settings.string() + ": Saliency.source: "), std::string::npos)
+      << bad.status().message();
+  EXPECT_NE(bad.status().message().find("gaze"), std::string::npos) << bad.status().message();
+}
+
 TEST_F(SaliencyRun, PrecomputedMapsGiveTheSameRunAsTheSourceInlineAndDifferFromTheBaseline) {
   auto inline_run = Run("centre", root_ / "centre");
   ASSERT_TRUE(inline_run.ok()) << inline_run.status().message();
@@ -163,11 +203,13 @@ TEST_F(SaliencyRun, TwoThreadsWeightEveryKeyframeFromItsOwnMap) {
   std::ifstream csv(root_ / "threaded" / "frames.csv");
   std::string line;
   std::getline(csv, line);
+  const int age_column = Column(line, "saliency_age");
+  ASSERT_GE(age_column, 0) << line;
   bool seen_map = false;
   int rows = 0;
   while (std::getline(csv, line)) {
     ++rows;
-    const int age = std::stoi(line.substr(line.rfind(',') + 1));
+    const int age = std::stoi(Field(line, age_column));
     if (age >= 0) seen_map = true;
     EXPECT_TRUE(seen_map ? age >= 0 : age == -1) << line;
   }
