@@ -121,7 +121,9 @@ TEST_F(CompareCli, TableIsTheMedianOfTheRunsOwnStats) {
         MedianOfTwo(s0["tracked_ratio_after_init"].get<double>(), s1["tracked_ratio_after_init"].get<double>()));
     EXPECT_DOUBLE_EQ(row["resets"]["median"].get<double>(),
                      MedianOfTwo(s0["resets"].get<double>(), s1["resets"].get<double>()));
-    EXPECT_TRUE(row["beta"]["median"].is_null());  // this build's runs report no beta yet
+    ASSERT_TRUE(s0["entropy"]["beta"].is_number()) << s0["entropy"].dump();
+    EXPECT_DOUBLE_EQ(row["beta"]["median"].get<double>(),
+                     MedianOfTwo(s0["entropy"]["beta"].get<double>(), s1["entropy"]["beta"].get<double>()));
     EXPECT_EQ(s0["saliency"]["source"], c == 0 ? "none" : "centre");
   }
   EXPECT_DOUBLE_EQ(table["rows"][0]["p_i"].get<double>(), 0.0);

@@ -16,23 +16,24 @@ set(digest_script ${CMAKE_CURRENT_SOURCE_DIR}/run_digest.cmake)
 set(digest_common -DATTSLAM=$<TARGET_FILE:attslam> -DDATA_DEFAULT=${ATTSLAM_SHARED_DATA})
 add_test(NAME slam.digest.builtin_default
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_default
-    "-DEXPECTED=7b807c12b0278b48013178e0352dd4f7a2fac5d1036ca20bd0475843c60045d1;18304dcc21dca48343ab11ad42ed86ee4028c7e422b6416ce8e8d7ab86d63a1f;8b9badd2f6ac64036cf8cb625a6e63b234c533a6ae74f3d2cd8cc9ea54d2e292"
+    "-DEXPECTED=7b807c12b0278b48013178e0352dd4f7a2fac5d1036ca20bd0475843c60045d1;18304dcc21dca48343ab11ad42ed86ee4028c7e422b6416ce8e8d7ab86d63a1f;98d3c2873075bf006719cd93048247b1cd103d4717a0eae9766ceddd59f3e3aa"
     -P ${digest_script})
 add_test(NAME slam.digest.euroc_v1_01_micro
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_micro
     -DDATA_SEQUENCE=euroc/V1_01_micro
-    "-DEXPECTED=7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;8858be8d6f2a501f563631ed2e3259e6c91605d4d9340e7d9245d33a6160bf1b"
+    "-DEXPECTED=7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;426a7b81e94183fefffa002a387045240630e30ecbfa12c1d8e362e1c161034b"
     -P ${digest_script})
 # 600 frames (30 s) of V1_01_easy from the shared renderer, seed 1, fountain textures; rendered once per build tree.
 add_test(NAME slam.digest.shared_renderer_v1_01_600
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_v1_01_600
     -DRENDER_GT=euroc_gt/V1_01_easy.txt "-DRENDER_ARGS=--seed;1;--duration-s;30"
-    "-DEXPECTED=75940177431710bb19a86f333b570b46e48be1cc459968543e6aa5c8719374ff;bf549b6af1037e679f3c043153959b7f77f336b891ecac949d0112b7218365a9;ae20cb1e15388360fac6a29e665645b61396d2f8e02627bb349cc154e13fce0d"
+    "-DEXPECTED=75940177431710bb19a86f333b570b46e48be1cc459968543e6aa5c8719374ff;bf549b6af1037e679f3c043153959b7f77f336b891ecac949d0112b7218365a9;6ca0deff556bb4a5a64e50ed6d9e7b842948846ceed4f63c969e2bde5040eb9b"
     -P ${digest_script})
 set_tests_properties(slam.digest.builtin_default slam.digest.euroc_v1_01_micro slam.digest.shared_renderer_v1_01_600
   PROPERTIES LABELS integration SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 1200)
 attslam_add_test(test_slam_saliency_run SOURCES saliency_run_test.cc LIBS attslam::runtime nlohmann_json::nlohmann_json
                  LABEL integration)
+target_compile_definitions(test_slam_saliency_run PRIVATE ATTSLAM_IO_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/io/data")
 attslam_add_test(test_slam_entropy_report SOURCES entropy_report_test.cc LIBS attslam::runtime LABEL unit)
 attslam_add_test(test_slam_entropy_run SOURCES entropy_run_test.cc LIBS attslam::runtime nlohmann_json::nlohmann_json
                  LABEL integration)
