@@ -16,7 +16,7 @@ attslam_add_layer(apps
     cmd_saliency.cc
     compare_plan.cc
     model_files.cc
-  LAYERS eval frontend io saliency slam synth
+  LAYERS core eval frontend io saliency slam synth
   PUBLIC_LIBS CLI11::CLI11
   PRIVATE_LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(attslam_apps PRIVATE

@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <iterator>
 #include <set>
-#include <sstream>
+#include <string_view>
 
+#include "runtime/core/options.h"
 #include "runtime/io/sequence.h"
+#include "runtime/io/text_file.h"
 #include "runtime/saliency/keypoint_weights.h"
 #include "runtime/saliency/source_spec.h"
 
@@ -14,21 +16,10 @@ namespace attslam::cli {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-constexpr const char* kEntropyModes[] = {"off", "veto", "trigger", "both"};  // `attslam run --entropy`
-
-}  // namespace
-
 std::vector<std::string> SplitList(const std::string& text) {
   std::vector<std::string> items;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    item.erase(0, item.find_first_not_of(" \t"));
-    item.erase(item.find_last_not_of(" \t") + 1);
-    items.push_back(item);
-  }
-  if (!text.empty() && text.back() == ',') items.emplace_back();
+  if (text.empty()) return items;
+  for (std::string_view item : io::SplitOn(text, ',')) items.emplace_back(item);  // trimmed, empties kept
   return items;
 }
 
@@ -85,7 +76,7 @@ Result<ComparePlan> MakeComparePlan(const CompareOptions& o) {
   std::vector<std::string> modes;
   for (const std::string& item : SplitList(o.entropy)) {
     if (item.empty()) return Status::InvalidArgument("--entropy: an empty item in '" + o.entropy + "'");
-    if (std::find(std::begin(kEntropyModes), std::end(kEntropyModes), item) == std::end(kEntropyModes)) {
+    if (!ParseEntropyMode(item)) {  // the names `attslam run --entropy` takes (core/options.h)
       return Status::InvalidArgument("--entropy: expected a list of off, veto, trigger, both; got '" + item + "'");
     }
     if (std::find(modes.begin(), modes.end(), item) != modes.end()) {
