@@ -108,7 +108,14 @@ Status SalNavNetSaliency::Predict(const cv::Mat& frame, cv::Mat& map) {
   ATTSLAM_RETURN_IF_ERROR(CheckFrame(frame, name_));
   const cv::Mat* bgr = &frame;
   if (frame.channels() == 1) {
-    cv::cvtColor(frame, bgr_, cv::COLOR_GRAY2BGR);
+    // Gray -> BGR by replicating each pixel, in our own loop: cv::cvtColor would run it on OpenCV's thread pool,
+    // which spreads the saliency stage onto the tracking core and allocates on the pool's own schedule.
+    bgr_.create(frame.size(), CV_8UC3);
+    for (int r = 0; r < frame.rows; ++r) {
+      const std::uint8_t* g = frame.ptr<std::uint8_t>(r);
+      std::uint8_t* out = bgr_.ptr<std::uint8_t>(r);
+      for (int c = 0; c < frame.cols; ++c, out += 3) out[0] = out[1] = out[2] = g[c];
+    }
     bgr = &bgr_;
   }
   // Area resampling to the network size, as SalEMA's pre-processing (cv2.INTER_AREA); the output is continuous.
