@@ -3,7 +3,7 @@ attslam_add_test(test_saliency_sources SOURCES saliency_source_test.cc LIBS atts
 target_compile_definitions(test_saliency_sources PRIVATE ATTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 attslam_add_test(test_saliency_data SOURCES saliency_data_test.cc LIBS attslam::runtime LABEL data)
 target_compile_definitions(test_saliency_data PRIVATE ATTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-attslam_add_test(test_saliency_allocation SOURCES saliency_allocation_test.cc LIBS attslam::runtime LABEL unit)
+attslam_add_test(test_saliency_allocation SOURCES saliency_allocation_test.cc LIBS attslam::runtime LABEL unit STRESS)
 target_compile_definitions(test_saliency_allocation PRIVATE ATTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 attslam_add_test(test_saliency_keypoint_weights SOURCES keypoint_weights_test.cc LIBS attslam::saliency LABEL unit)
 attslam_add_test(test_saliency_map_directory SOURCES map_directory_test.cc LIBS attslam::saliency LABEL unit)

@@ -4,9 +4,11 @@ attslam_add_test(test_slam_integration SOURCES slam_integration_test.cc LIBS att
 attslam_add_test(test_slam_run_cli SOURCES run_cli_test.cc LIBS nlohmann_json::nlohmann_json LABEL integration)
 target_compile_definitions(test_slam_run_cli PRIVATE ATTSLAM_BINARY="$<TARGET_FILE:attslam>")
 add_dependencies(test_slam_run_cli attslam)
-attslam_add_test(test_slam_tracking_allocation SOURCES tracking_allocation_test.cc LIBS attslam::runtime LABEL integration)
-attslam_add_test(test_slam_tracking_protocol SOURCES tracking_protocol_test.cc LIBS attslam::runtime LABEL integration)
-attslam_add_test(test_slam_saliency_stage SOURCES saliency_stage_test.cc LIBS attslam::runtime LABEL unit)
+attslam_add_test(test_slam_tracking_allocation SOURCES tracking_allocation_test.cc LIBS attslam::runtime
+                 LABEL integration STRESS)
+attslam_add_test(test_slam_tracking_protocol SOURCES tracking_protocol_test.cc LIBS attslam::runtime
+                 LABEL integration STRESS)
+attslam_add_test(test_slam_saliency_stage SOURCES saliency_stage_test.cc LIBS attslam::runtime LABEL unit STRESS)
 
 # Result digests of `attslam run --threads 1` (run_digest.cmake): a refactor keeps them; a change of behaviour
 # updates them in a commit of its own that gives the reason. Values: trajectory.txt;keyframes.txt;stats.json.
