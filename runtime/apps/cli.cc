@@ -120,6 +120,12 @@ void ProgressBar::Finish() {
   }
 }
 
+void ProgressBar::Interrupt() {
+  if (!tty_ || finished_) return;
+  std::fputs("\r\033[K", stderr);  // carriage return, erase to the end of the line
+  last_draw_ns_ = 0;
+}
+
 void ProgressBar::Draw(long long done, bool final_draw) {
   constexpr int kWidth = 30;
   const double frac = total_ > 0 ? std::min(1.0, static_cast<double>(done) / static_cast<double>(total_)) : 1.0;

@@ -64,6 +64,8 @@ class ProgressBar {
 
   void Update(long long done);
   void Finish();
+  // Clears the bar's line so that a message can be printed on stderr; the next Update draws the bar again.
+  void Interrupt();
 
  private:
   void Draw(long long done, bool final_draw);

@@ -64,7 +64,8 @@ CommandText RunCommandText() {
   t.summary = "run monocular SLAM over a sequence (or the built-in synthetic one)";
   t.usage =
       "attslam run [SEQUENCE_DIR] [--config settings.yaml] [--out DIR] [--threads 1|2] [--max-frames N] "
-      "[--seed N] [--saliency SOURCE] [--saliency-floor B] [--entropy off|veto|trigger|both] [--entropy-threshold X]";
+      "[--seed N] [--saliency SOURCE] [--saliency-floor B] [--entropy off|veto|trigger|both] [--entropy-threshold X] "
+      "[--skip-bad-frames]";
   t.description =
       "Tracks every frame of a EuRoC ASL (mav0/cam0) or TUM RGB-D folder and maps it: ORB features, two-view\n"
       "initialisation, motion-model / reference-keyframe / local-map tracking, local mapping with weighted local\n"
@@ -76,7 +77,10 @@ CommandText RunCommandText() {
       "--entropy veto (Attention-SLAM) blocks keyframes whose entropy ratio is above the threshold; trigger adds\n"
       "them below it; both; off (default) is ORB-SLAM's rules alone. A settings file may set Entropy.mode and\n"
       "Entropy.threshold; the flags win. --threads 1 is synchronous and deterministic; --threads 2 runs\n"
-      "mapping on its own thread. Ctrl-C stops after the current frame and still writes everything.";
+      "mapping on its own thread. Ctrl-C stops after the current frame and still writes everything.\n"
+      "A frame that cannot be read stops the run with an error naming its file (exit 1, outputs written), or is\n"
+      "skipped with a warning under --skip-bad-frames. Each output is written whole or not at all, stats.json last:\n"
+      "a folder with stats.json holds one complete run.";
   return t;
 }
 
@@ -130,6 +134,9 @@ int RunRun(const std::vector<std::string>& argv) {
                  "Entropy.threshold]")
       ->type_name("X")
       ->check(ExpectNumber());
+  app.add_flag("--skip-bad-frames", o.skip_bad_frames,
+               "skip a frame whose image is missing, unreadable or of the wrong size, with a warning (counted in "
+               "stats.json), instead of stopping the run there with an error");
   app.add_flag("--json", json, "print stats.json instead of the summary");
   if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
   Result<saliency::SaliencySpec> saliency_spec = saliency::SaliencySpec::Parse(saliency_name);
@@ -146,8 +153,8 @@ int RunRun(const std::vector<std::string>& argv) {
   if (app.count("--entropy") > 0) {
     o.entropy.mode = ParseEntropyMode(entropy_mode);
     if (!o.entropy.mode) {
-      PrintError("run", Status::InvalidArgument("--entropy: expected off, veto, trigger or both, got '" +
-                                                entropy_mode + "'"));
+      PrintError("run",
+                 Status::InvalidArgument("--entropy: expected off, veto, trigger or both, got '" + entropy_mode + "'"));
       return kExitUsage;
     }
   }
@@ -191,6 +198,10 @@ int RunRun(const std::vector<std::string>& argv) {
   }
 
   std::unique_ptr<ProgressBar> bar;
+  o.warn = [&bar](const std::string& message) {
+    if (bar) bar->Interrupt();
+    std::fprintf(stderr, "attslam run: warning: %s\n", message.c_str());
+  };
   Result<slam::RunSummary> r = slam::RunSequence(o, stop.flag(), [&](std::int64_t done, std::int64_t total) {
     if (!bar) bar = std::make_unique<ProgressBar>("tracking", total);
     bar->Update(done);

@@ -184,7 +184,8 @@ Result<fs::path> FindEurocMav0(const fs::path& root) {
   return Status::NotFound(root.string() + ": not a EuRoC/ASL sequence (no mav0/ or cam0/ folder in it)");
 }
 
-Result<std::vector<ImageFrame>> ReadEurocImageList(const fs::path& csv_path, const fs::path& data_dir) {
+Result<std::vector<ImageFrame>> ReadEurocImageList(const fs::path& csv_path, const fs::path& data_dir,
+                                                   MissingImages missing) {
   ATTSLAM_ASSIGN_OR_RETURN(TextFile file, TextFile::Read(csv_path));
   std::vector<ImageFrame> frames;
   long previous_line = 0;
@@ -205,7 +206,7 @@ Result<std::vector<ImageFrame>> ReadEurocImageList(const fs::path& csv_path, con
     }
     fs::path image = data_dir / fs::path(std::string(cols[1]));
     std::error_code ec;
-    if (!fs::is_regular_file(image, ec)) {
+    if (missing == MissingImages::kError && !fs::is_regular_file(image, ec)) {
       return Status(StatusCode::kNotFound, file.path() + ":" + std::to_string(line.number) + ": image " +
                                                Field(cols[1]) + " is listed but not found at " + image.string());
     }
@@ -320,7 +321,7 @@ Result<Trajectory> ReadEurocGroundTruth(const fs::path& csv_path) {
   return gt;
 }
 
-Result<EurocSequence> ReadEuroc(const fs::path& root) {
+Result<EurocSequence> ReadEuroc(const fs::path& root, MissingImages missing) {
   ATTSLAM_ASSIGN_OR_RETURN(fs::path mav0, FindEurocMav0(root));
   const fs::path cam0 = mav0 / "cam0";
   std::error_code ec;
@@ -328,7 +329,7 @@ Result<EurocSequence> ReadEuroc(const fs::path& root) {
   EurocSequence seq;
   seq.mav0 = mav0;
   ATTSLAM_ASSIGN_OR_RETURN(seq.camera, ReadEurocCameraYaml(cam0 / "sensor.yaml"));
-  ATTSLAM_ASSIGN_OR_RETURN(seq.frames, ReadEurocImageList(cam0 / "data.csv", cam0 / "data"));
+  ATTSLAM_ASSIGN_OR_RETURN(seq.frames, ReadEurocImageList(cam0 / "data.csv", cam0 / "data", missing));
   if (seq.frames.empty()) {
     return Status::ParseErrorAt((cam0 / "data.csv").string(), 0,
                                 "lists no images (a sequence needs at least one frame)");

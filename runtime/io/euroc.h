@@ -34,7 +34,7 @@ struct EurocSequence {
 };
 
 // `root` is the folder that contains mav0/, or mav0 itself.
-Result<EurocSequence> ReadEuroc(const std::filesystem::path& root);
+Result<EurocSequence> ReadEuroc(const std::filesystem::path& root, MissingImages missing = MissingImages::kError);
 
 // The mav0 folder of `root` (root/mav0, or root itself when it holds cam0/ or state_groundtruth_estimate0/);
 // NotFound otherwise.
@@ -42,7 +42,8 @@ Result<std::filesystem::path> FindEurocMav0(const std::filesystem::path& root);
 
 // cam0/data.csv: rows "ns,filename" with strictly increasing stamps; each image must exist in `data_dir`.
 Result<std::vector<ImageFrame>> ReadEurocImageList(const std::filesystem::path& csv_path,
-                                                   const std::filesystem::path& data_dir);
+                                                   const std::filesystem::path& data_dir,
+                                                   MissingImages missing = MissingImages::kError);
 // sensor.yaml (camera_model pinhole; distortion_model radial-tangential/radtan or equidistant/equi).
 Result<CameraCalibration> ReadEurocCameraYaml(const std::filesystem::path& yaml_path);
 // state_groundtruth_estimate0/data.csv: 17 columns (or 8: ns, p, q), strictly increasing finite rows; the

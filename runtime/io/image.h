@@ -23,6 +23,11 @@ struct ImageFrame {
   std::filesystem::path path;  // absolute or relative to the working directory, ready to open
 };
 
+// What an image list (EuRoC cam0/data.csv, TUM rgb.txt) does with a listed image that is not there:
+// kError (default) refuses the list, naming the line and the file; kKeep keeps the frame, whose image then fails
+// to load when its turn comes (for a run that skips bad frames, `attslam run --skip-bad-frames`).
+enum class MissingImages { kError, kKeep };
+
 struct ImageSize {
   int width = 0;
   int height = 0;

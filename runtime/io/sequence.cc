@@ -43,7 +43,7 @@ Result<Sequence> OpenSequence(const fs::path& path, const OpenSequenceOptions& o
   seq.root = path;
 
   if (layout == DatasetLayout::kEuroc) {
-    ATTSLAM_ASSIGN_OR_RETURN(EurocSequence euroc, ReadEuroc(path));
+    ATTSLAM_ASSIGN_OR_RETURN(EurocSequence euroc, ReadEuroc(path, options.missing_images));
     seq.frames = std::move(euroc.frames);
     seq.camera = euroc.camera;
     seq.ground_truth = std::move(euroc.ground_truth);
@@ -63,7 +63,7 @@ Result<Sequence> OpenSequence(const fs::path& path, const OpenSequenceOptions& o
     return seq;
   }
 
-  ATTSLAM_ASSIGN_OR_RETURN(TumRgbdSequence tum, ReadTumRgbd(path));
+  ATTSLAM_ASSIGN_OR_RETURN(TumRgbdSequence tum, ReadTumRgbd(path, options.missing_images));
   if (!options.settings) {
     return Status::NotFound(path.string() +
                             ": a TUM RGB-D folder has no camera calibration: pass a settings file "

@@ -46,6 +46,7 @@ struct Sequence {
 
 struct OpenSequenceOptions {
   std::optional<std::filesystem::path> settings;  // ORB-SLAM2 settings file; required for TUM RGB-D
+  MissingImages missing_images = MissingImages::kError;
 };
 
 // NotFound for a path that is neither layout, ParseError / NotFound naming file:line for bad content, and

@@ -85,7 +85,8 @@ Status WriteTumTrajectory(const fs::path& path, const Trajectory& trajectory) {
   return WriteFileAtomic(path, FormatTumTrajectory(trajectory));
 }
 
-Result<std::vector<ImageFrame>> ReadTumImageList(const fs::path& list_path, const fs::path& base_dir) {
+Result<std::vector<ImageFrame>> ReadTumImageList(const fs::path& list_path, const fs::path& base_dir,
+                                                 MissingImages missing) {
   ATTSLAM_ASSIGN_OR_RETURN(TextFile file, TextFile::Read(list_path));
   std::vector<ImageFrame> frames;
   long previous_line = 0;
@@ -102,7 +103,7 @@ Result<std::vector<ImageFrame>> ReadTumImageList(const fs::path& list_path, cons
     }
     fs::path image = base_dir / fs::path(std::string(f[1]));
     std::error_code ec;
-    if (!fs::is_regular_file(image, ec)) {
+    if (missing == MissingImages::kError && !fs::is_regular_file(image, ec)) {
       return Status(StatusCode::kNotFound, file.path() + ":" + std::to_string(line.number) + ": image " + Field(f[1]) +
                                                " is listed but not found at " + image.string());
     }
@@ -112,12 +113,12 @@ Result<std::vector<ImageFrame>> ReadTumImageList(const fs::path& list_path, cons
   return frames;
 }
 
-Result<TumRgbdSequence> ReadTumRgbd(const fs::path& root) {
+Result<TumRgbdSequence> ReadTumRgbd(const fs::path& root, MissingImages missing) {
   std::error_code ec;
   if (!fs::is_directory(root, ec)) return Status::NotFound(root.string() + ": TUM RGB-D folder not found");
   TumRgbdSequence seq;
   seq.root = root;
-  ATTSLAM_ASSIGN_OR_RETURN(seq.frames, ReadTumImageList(root / "rgb.txt", root));
+  ATTSLAM_ASSIGN_OR_RETURN(seq.frames, ReadTumImageList(root / "rgb.txt", root, missing));
   if (seq.frames.empty()) {
     return Status::ParseErrorAt((root / "rgb.txt").string(), 0,
                                 "lists no images (a sequence needs at least one frame)");

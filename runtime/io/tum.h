@@ -37,7 +37,8 @@ struct TumRgbdSequence {
 
 // rgb.txt: "timestamp filename" rows, stamps strictly increasing, filenames relative to `base_dir`.
 Result<std::vector<ImageFrame>> ReadTumImageList(const std::filesystem::path& list_path,
-                                                 const std::filesystem::path& base_dir);
-Result<TumRgbdSequence> ReadTumRgbd(const std::filesystem::path& root);
+                                                 const std::filesystem::path& base_dir,
+                                                 MissingImages missing = MissingImages::kError);
+Result<TumRgbdSequence> ReadTumRgbd(const std::filesystem::path& root, MissingImages missing = MissingImages::kError);
 
 }  // namespace attslam::io

@@ -83,12 +83,45 @@ std::string FramesCsv(const Outputs& out) {
   return s.str();
 }
 
+// What a run writes into OUT; stats.json last (see run.h).
+constexpr const char* kOutputFiles[] = {"trajectory.txt", "keyframes.txt", "frames.csv", "keyframe_entropy.csv",
+                                        "stats.json"};
+
+// Creates OUT, removes the outputs a previous run left there and checks, by writing a file, that OUT takes files.
+Status PrepareOutputFolder(const std::filesystem::path& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) return Status::IoError("cannot create the output folder " + out.string() + ": " + ec.message());
+  for (const char* name : kOutputFiles) {
+    std::filesystem::remove(out / name, ec);
+    if (ec) {
+      return Status::IoError("cannot remove the previous run's " + (out / name).string() + ": " + ec.message());
+    }
+  }
+  // Temporary siblings (".stats.json.tmp-<random>", io::WriteFileAtomic) of a run killed while writing.
+  std::vector<std::filesystem::path> leftovers;
+  for (std::filesystem::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string file = it->path().filename().string();
+    for (const char* name : kOutputFiles) {
+      if (file.rfind("." + std::string(name) + ".tmp-", 0) == 0) leftovers.push_back(it->path());
+    }
+  }
+  for (const std::filesystem::path& p : leftovers) std::filesystem::remove(p, ec);
+  const std::filesystem::path probe = out / ".attslam_write_check";
+  if (Status st = io::WriteFileAtomic(probe, "attslam\n"); !st.ok()) {
+    return Status::IoError("the output folder " + out.string() + " cannot be written: " + st.message());
+  }
+  std::filesystem::remove(probe, ec);
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool>* stop,
                                const RunProgressFn& progress) {
   io::OpenSequenceOptions open;
   open.settings = options.settings;
+  open.missing_images = options.skip_bad_frames ? io::MissingImages::kKeep : io::MissingImages::kError;
   ATTSLAM_ASSIGN_OR_RETURN(io::Sequence sequence, io::OpenSequence(options.sequence, open));
   ATTSLAM_ASSIGN_OR_RETURN(Camera camera, Camera::Create(sequence.camera));
 
@@ -102,7 +135,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   if (sequence.saliency.source) {
     Result<saliency::SaliencySpec> spec = saliency::SaliencySpec::Parse(*sequence.saliency.source);
     if (!spec.ok()) {
-      return Status(spec.status().code(), sequence.calibration_source + ": Saliency.source: " + spec.status().message());
+      return Status(spec.status().code(),
+                    sequence.calibration_source + ": Saliency.source: " + spec.status().message());
     }
     system_options.saliency = *spec;
   }
@@ -115,17 +149,18 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   }
   ATTSLAM_ASSIGN_OR_RETURN(std::unique_ptr<System> system, System::Create(system_options, camera));
 
-  std::error_code ec;
-  std::filesystem::create_directories(options.out, ec);
-  if (ec) return Status::IoError("cannot create the output folder " + options.out.string() + ": " + ec.message());
+  ATTSLAM_RETURN_IF_ERROR(PrepareOutputFolder(options.out));
 
-  const std::int64_t total = options.max_frames >= 0
-                                 ? std::min<std::int64_t>(options.max_frames, static_cast<std::int64_t>(sequence.frames.size()))
-                                 : static_cast<std::int64_t>(sequence.frames.size());
+  const std::int64_t total =
+      options.max_frames >= 0
+          ? std::min<std::int64_t>(options.max_frames, static_cast<std::int64_t>(sequence.frames.size()))
+          : static_cast<std::int64_t>(sequence.frames.size());
   Outputs out;
   out.frames.reserve(static_cast<std::size_t>(total));
   Status input_error = Status::Ok();
   RunSummary summary;
+  constexpr std::size_t kSkippedListed = 20;  // stats.json lists the first skipped frames, and counts them all
+  nlohmann::json skipped = nlohmann::json::array();
   const SteadyClock::time_point run_start = SteadyClock::now();
   for (std::int64_t i = 0; i < total; ++i) {
     if (stop != nullptr && stop->load(std::memory_order_relaxed)) {
@@ -134,10 +169,18 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
     }
     Result<cv::Mat> image = sequence.LoadImage(static_cast<std::size_t>(i));
     if (!image.ok()) {
-      input_error = image.status();
-      break;
+      if (!options.skip_bad_frames) {
+        input_error = image.status();
+        break;
+      }
+      if (skipped.size() < kSkippedListed) skipped.push_back({{"frame", i}, {"error", image.status().message()}});
+      ++summary.frames_skipped;
+      if (options.warn) options.warn("frame " + std::to_string(i) + " skipped: " + image.status().message());
+      if (progress) progress(i + 1, total);
+      continue;
     }
-    Result<tracking::FrameResult> r = system->ProcessFrame(*image, i, sequence.frames[static_cast<std::size_t>(i)].t_ns);
+    Result<tracking::FrameResult> r =
+        system->ProcessFrame(*image, i, sequence.frames[static_cast<std::size_t>(i)].t_ns);
     if (!r.ok()) {
       input_error = Status(r.status().code(), "frame " + std::to_string(i) + " (" +
                                                   sequence.frames[static_cast<std::size_t>(i)].path.string() +
@@ -206,6 +249,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   j["layout"] = std::string(io::DatasetLayoutName(sequence.layout));
   j["threads"] = options.threads;
   j["frames"] = summary.frames;
+  j["frames_skipped"] = summary.frames_skipped;
+  j["skipped"] = skipped;
   j["tracked_frames"] = summary.tracked_frames;
   j["tracked_ratio_after_init"] = summary.tracked_ratio_after_init;
   j["initialized_at_frame"] = summary.initialized_at_frame;
@@ -221,8 +266,7 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   // Mean tracking time as the Attention-SLAM paper defines it: total tracking time / frames.
   j["tracking_time_ms"] = TimeStats(total_ms);
   j["tracking_time_ms"]["total"] = std::accumulate(total_ms.begin(), total_ms.end(), 0.0);
-  j["saliency"] = {{"source", system_options.saliency.ToString()},
-                   {"floor", system_options.tracking.weights.floor}};
+  j["saliency"] = {{"source", system_options.saliency.ToString()}, {"floor", system_options.tracking.weights.floor}};
   // The second core's load: CPU seconds of the threads beside tracking over the run's wall time.
   j["cpu_s"] = {{"wall", wall_s}, {"mapping_thread", system->mapping_cpu_s()}};
   if (const SaliencyStageStats* st = system->saliency_stage_stats()) {
@@ -236,12 +280,10 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
                               {"keyframes_own_map", st->keyframes_own_map},
                               {"keyframes_other_map", st->keyframes_other_map}};
   }
-  j["stage_time_ms"] = {{"saliency", TimeStats(saliency_ms)},
-                        {"orb", TimeStats(orb_ms)},
-                        {"matching", TimeStats(matching_ms)},
-                        {"pose_optimization", TimeStats(pose_ms)},
-                        {"keyframe_decision", TimeStats(keyframe_ms)},
-                        {"mapping_on_tracking_thread", TimeStats(mapping_ms)}};
+  j["stage_time_ms"] = {
+      {"saliency", TimeStats(saliency_ms)},          {"orb", TimeStats(orb_ms)},
+      {"matching", TimeStats(matching_ms)},          {"pose_optimization", TimeStats(pose_ms)},
+      {"keyframe_decision", TimeStats(keyframe_ms)}, {"mapping_on_tracking_thread", TimeStats(mapping_ms)}};
   const std::vector<KeyFrameEntropy> keyframe_entropy = KeyFrameEntropies(out.frames, out.keyframes);
   const EntropySummary entropy = SummarizeEntropy(system_options.tracking.entropy, out.frames, keyframe_entropy);
   auto json_or_null = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
@@ -254,11 +296,16 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
                   {"beta_log_det_mean", json_or_null(entropy.beta_log_det_mean)},
                   {"beta_reading", kBetaReading}};
   const mapping::MappingStats& ms = system->mapping_stats();
-  j["mapping"] = {{"keyframes_inserted", ms.keyframes_inserted}, {"keyframes_culled", ms.keyframes_culled},
-                  {"points_created", ms.points_created},         {"points_culled", ms.points_culled},
-                  {"points_fused", ms.points_fused},             {"local_ba_runs", ms.local_ba_runs},
-                  {"local_ba_interrupted", ms.local_ba_interrupted}, {"initial_maps", ms.initial_maps},
-                  {"failed_initial_maps", ms.failed_initial_maps}, {"total_ms", ms.total_ms},
+  j["mapping"] = {{"keyframes_inserted", ms.keyframes_inserted},
+                  {"keyframes_culled", ms.keyframes_culled},
+                  {"points_created", ms.points_created},
+                  {"points_culled", ms.points_culled},
+                  {"points_fused", ms.points_fused},
+                  {"local_ba_runs", ms.local_ba_runs},
+                  {"local_ba_interrupted", ms.local_ba_interrupted},
+                  {"initial_maps", ms.initial_maps},
+                  {"failed_initial_maps", ms.failed_initial_maps},
+                  {"total_ms", ms.total_ms},
                   {"ba_ms", ms.ba_ms}};
 
   if (sequence.ground_truth && main_map >= 0 && main_count >= 3) {
@@ -269,10 +316,15 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
     Result<eval::EvalReport> report = eval::Evaluate(*sequence.ground_truth, est, eval_options);
     if (report.ok()) {
       summary.ate_rmse_m = report->ate.translation.rmse;
-      j["ate"] = {{"rmse_m", report->ate.translation.rmse}, {"mean_m", report->ate.translation.mean},
-                  {"median_m", report->ate.translation.median}, {"max_m", report->ate.translation.max},
-                  {"pairs", report->ate.translation.count}, {"scale", report->alignment.scale},
-                  {"alignment", "sim3"}, {"frame", "camera"}, {"map_id", main_map}};
+      j["ate"] = {{"rmse_m", report->ate.translation.rmse},
+                  {"mean_m", report->ate.translation.mean},
+                  {"median_m", report->ate.translation.median},
+                  {"max_m", report->ate.translation.max},
+                  {"pairs", report->ate.translation.count},
+                  {"scale", report->alignment.scale},
+                  {"alignment", "sim3"},
+                  {"frame", "camera"},
+                  {"map_id", main_map}};
     } else {
       j["ate"] = {{"error", report.status().message()}};
     }
@@ -286,12 +338,24 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   }
   std::sort(keyframes.poses.begin(), keyframes.poses.end(),
             [](const StampedPose& a, const StampedPose& b) { return a.t_ns < b.t_ns; });
-  ATTSLAM_RETURN_IF_ERROR(io::WriteTumTrajectory(options.out / "trajectory.txt", FinalTrajectory(out, -1, true)));
-  ATTSLAM_RETURN_IF_ERROR(io::WriteTumTrajectory(options.out / "keyframes.txt", keyframes));
-  ATTSLAM_RETURN_IF_ERROR(io::WriteFileAtomic(options.out / "frames.csv", FramesCsv(out)));
-  ATTSLAM_RETURN_IF_ERROR(
-      io::WriteFileAtomic(options.out / "keyframe_entropy.csv", KeyFrameEntropyCsv(keyframe_entropy)));
-  ATTSLAM_RETURN_IF_ERROR(io::WriteFileAtomic(options.out / "stats.json", summary.stats_json + "\n"));
+  // Every file is tried, so one that fails (disk full) costs only itself; stats.json only after all the others.
+  Status write_error = Status::Ok();
+  auto keep_first = [&write_error](Status st) {
+    if (write_error.ok() && !st.ok()) write_error = std::move(st);
+  };
+  keep_first(io::WriteTumTrajectory(options.out / "trajectory.txt", FinalTrajectory(out, -1, true)));
+  keep_first(io::WriteTumTrajectory(options.out / "keyframes.txt", keyframes));
+  keep_first(io::WriteFileAtomic(options.out / "frames.csv", FramesCsv(out)));
+  keep_first(io::WriteFileAtomic(options.out / "keyframe_entropy.csv", KeyFrameEntropyCsv(keyframe_entropy)));
+  if (write_error.ok()) keep_first(io::WriteFileAtomic(options.out / "stats.json", summary.stats_json + "\n"));
+  if (!write_error.ok()) {
+    std::string message = "writing the outputs: " + write_error.message();
+    if (write_error.message().find("stats.json") == std::string::npos) {
+      message += " (stats.json was not written, so the outputs of this run are incomplete)";
+    }
+    if (!input_error.ok()) message += "; the run had stopped at: " + input_error.message();
+    return Status::IoError(message);
+  }
   if (!input_error.ok()) return input_error;
   return summary;
 }

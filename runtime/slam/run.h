@@ -12,6 +12,11 @@
 //                       ground truth, the Sim(3) ATE
 // Every output is written when the run ends, however it ends: at the last frame, on a stop request (Ctrl-C), or at
 // an input error part-way (the error is returned after the files are written, so nothing computed is lost).
+// Kill-safety: each file is written whole to a temporary sibling and renamed (io::WriteFileAtomic), so it is either
+// absent or complete; stats.json is written last, and only when every other output was written, so its presence
+// means this run's outputs are all there. A run removes the previous run's outputs from OUT when it starts (and
+// fails there, before any frame, when OUT cannot be written), so a run killed part-way never leaves files of two
+// runs side by side. A failed write (disk full, ...) is an error naming the file; the files written before it stay.
 #pragma once
 
 #include <atomic>
@@ -20,7 +25,6 @@
 #include <functional>
 #include <optional>
 #include <string>
-
 
 #include "kernels/common/status.h"
 #include "runtime/slam/system.h"
@@ -42,10 +46,18 @@ struct RunOptions {
   // system.saliency and system.tracking.weights.floor.
   std::optional<saliency::SaliencySpec> saliency;
   std::optional<double> saliency_floor;
+  // A frame whose image is missing, unreadable, truncated or of the wrong size. false: the run stops there with an
+  // error naming the file (after writing the outputs): a dataset with a broken frame is not evaluated as if it were
+  // whole. true: the frame is skipped with a warning, counted in stats.json ("frames_skipped"), and the run goes on,
+  // as a live camera that drops a frame.
+  bool skip_bad_frames = false;
+  // Receives each warning when it happens (a skipped frame); may be empty.
+  std::function<void(const std::string&)> warn;
 };
 
 struct RunSummary {
-  std::int64_t frames = 0;
+  std::int64_t frames = 0;          // frames tracked (processed), skipped ones excluded
+  std::int64_t frames_skipped = 0;  // bad frames skipped (skip_bad_frames)
   std::int64_t tracked_frames = 0;
   std::int64_t initialized_at_frame = -1;
   double initialized_at_s = -1;  // seconds from the first frame
@@ -56,7 +68,7 @@ struct RunSummary {
   int recoveries = 0;
   double mean_tracking_ms = 0;
   std::optional<double> ate_rmse_m;
-  bool stopped = false;  // by the stop flag
+  bool stopped = false;    // by the stop flag
   std::string stats_json;  // the stats.json content
 };
 
