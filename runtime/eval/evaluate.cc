@@ -19,6 +19,10 @@ Status EvalOptions::Validate() const {
   if (!std::isfinite(max_dt_s) || max_dt_s < 0) {
     return Status::InvalidArgument("max_dt: must be a finite number >= 0 s, got " + FormatNumber(max_dt_s));
   }
+  if (!std::isfinite(offset_s) || std::abs(offset_s) > kMaxAbsOffsetS) {
+    return Status::InvalidArgument("offset: must be a finite number of seconds within +-" +
+                                   FormatNumber(kMaxAbsOffsetS) + ", got " + FormatNumber(offset_s));
+  }
   if (rpe.unit == DeltaUnit::kFrames && (!(rpe.delta >= 1) || rpe.delta != std::floor(rpe.delta))) {
     return Status::InvalidArgument("delta: must be a whole number of frames >= 1, got " + FormatNumber(rpe.delta));
   }
@@ -38,7 +42,8 @@ Result<EvalReport> Evaluate(const Trajectory& gt_in, const Trajectory& est, cons
     gt = &gt_camera;
     report.gt_converted_to_camera = true;
   }
-  ATTSLAM_ASSIGN_OR_RETURN(report.association, Associate(*gt, est, options.pairing, options.max_dt_s));
+  ATTSLAM_ASSIGN_OR_RETURN(report.association,
+                           Associate(*gt, est, options.pairing, options.max_dt_s, options.offset_s));
   ATTSLAM_ASSIGN_OR_RETURN(report.alignment, AlignTrajectories(*gt, est, report.association, options.alignment));
   report.ate = ComputeAte(*gt, est, report.association, report.alignment.S_gt_est);
   ATTSLAM_ASSIGN_OR_RETURN(report.rpe,

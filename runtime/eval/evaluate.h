@@ -18,11 +18,12 @@ namespace attslam::eval {
 struct EvalOptions {
   Pairing pairing = Pairing::kByTime;
   double max_dt_s = kDefaultMaxDtS;        // for Pairing::kByTime
+  double offset_s = 0;                     // for Pairing::kByTime: added to the estimate's stamps (evo's t_offset)
   Alignment alignment = Alignment::kSim3;  // monocular SLAM: the scale is unobservable
   RpeOptions rpe;
   std::optional<SE3d> gt_T_b_c;  // when set, the ground truth is of the body and is moved to this camera
 
-  Status Validate() const;  // names the field: "max_dt: must be a finite number >= 0 s, got -1"
+  Status Validate() const;  // names the field: "max_dt: must be a finite number >= 0 s, got -1", "offset: ..."
 };
 
 struct EvalReport {
