@@ -21,9 +21,12 @@ struct StampedPose {
 };
 
 struct Trajectory {
-  std::vector<StampedPose> poses;  // strictly increasing t_ns
-  std::string frame = "unknown";   // "body", "camera", ...: which frame the poses are of
-  std::string source;              // the file it was read from, for messages
+  // Strictly increasing t_ns when read strictly (io::StampOrder::kStrict, the readers' default) or built by the
+  // pipeline; a reader asked for io::StampOrder::kAsWritten (only `attslam eval`) returns the rows in file order,
+  // stamps possibly repeated or decreasing, and code that needs the invariant must not be given such a trajectory.
+  std::vector<StampedPose> poses;
+  std::string frame = "unknown";  // "body", "camera", ...: which frame the poses are of
+  std::string source;             // the file it was read from, for messages
 
   bool empty() const { return poses.empty(); }
   std::size_t size() const { return poses.size(); }

@@ -271,7 +271,7 @@ Result<CameraCalibration> ReadEurocCameraYaml(const fs::path& yaml_path) {
   return cam;
 }
 
-Result<Trajectory> ReadEurocGroundTruth(const fs::path& csv_path) {
+Result<Trajectory> ReadEurocGroundTruth(const fs::path& csv_path, StampOrder order) {
   ATTSLAM_ASSIGN_OR_RETURN(TextFile file, TextFile::Read(csv_path));
   Trajectory gt;
   gt.frame = "body";
@@ -303,7 +303,7 @@ Result<Trajectory> ReadEurocGroundTruth(const fs::path& csv_path) {
       }
       if (i <= 7) v[i - 1] = *x;
     }
-    if (!gt.poses.empty() && *t <= gt.poses.back().t_ns) {
+    if (order == StampOrder::kStrict && !gt.poses.empty() && *t <= gt.poses.back().t_ns) {
       return file.ErrorAt(line.number, "timestamps must increase: " + std::to_string(*t) + " is not after " +
                                            std::to_string(gt.poses.back().t_ns) + " (line " +
                                            std::to_string(previous_line) + ")");

@@ -20,6 +20,7 @@
 #include "runtime/core/calibration.h"
 #include "runtime/core/trajectory.h"
 #include "runtime/io/image.h"
+#include "runtime/io/tum.h"  // StampOrder
 
 namespace attslam::io {
 
@@ -45,9 +46,10 @@ Result<std::vector<ImageFrame>> ReadEurocImageList(const std::filesystem::path& 
                                                    const std::filesystem::path& data_dir);
 // sensor.yaml (camera_model pinhole; distortion_model radial-tangential/radtan or equidistant/equi).
 Result<CameraCalibration> ReadEurocCameraYaml(const std::filesystem::path& yaml_path);
-// state_groundtruth_estimate0/data.csv: 17 columns (or 8: ns, p, q), strictly increasing finite rows; the
-// quaternion is normalised (it must have norm 1 within 1e-2).
-Result<Trajectory> ReadEurocGroundTruth(const std::filesystem::path& csv_path);
+// state_groundtruth_estimate0/data.csv: 17 columns (or 8: ns, p, q, as in EuRoC-style estimate files
+// "#timestamp [ns], p_RS_R_x [m], ..., q_RS_w [], ..."), finite rows, stamps strictly increasing (kStrict) or
+// as written (kAsWritten, see tum.h); the quaternion is normalised (it must have norm 1 within 1e-2).
+Result<Trajectory> ReadEurocGroundTruth(const std::filesystem::path& csv_path, StampOrder order = StampOrder::kStrict);
 
 // sensor.yaml text for `camera` in EuRoC's layout, every number with full precision (lossless round trip).
 std::string FormatEurocCameraYaml(const CameraCalibration& camera, std::string_view comment = "cam0");

@@ -22,7 +22,7 @@ Status NotIncreasing(const TextFile& file, long line, TimestampNs t, TimestampNs
 
 }  // namespace
 
-Result<Trajectory> ReadTumTrajectory(const fs::path& path, std::string frame) {
+Result<Trajectory> ReadTumTrajectory(const fs::path& path, std::string frame, StampOrder order) {
   ATTSLAM_ASSIGN_OR_RETURN(TextFile file, TextFile::Read(path));
   Trajectory traj;
   traj.frame = std::move(frame);
@@ -46,7 +46,7 @@ Result<Trajectory> ReadTumTrajectory(const fs::path& path, std::string frame) {
       }
       v[i] = *x;
     }
-    if (!traj.poses.empty() && *t <= traj.poses.back().t_ns) {
+    if (order == StampOrder::kStrict && !traj.poses.empty() && *t <= traj.poses.back().t_ns) {
       return NotIncreasing(file, line.number, *t, traj.poses.back().t_ns, previous_line);
     }
     const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);  // file order qx qy qz qw

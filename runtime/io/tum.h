@@ -19,9 +19,18 @@
 
 namespace attslam::io {
 
-// Rejects an empty file, a row without 8 fields, non-finite values, non-increasing stamps and quaternions
-// whose norm is not 1 within 1e-2 (they are normalised). Each message names file:line.
-Result<Trajectory> ReadTumTrajectory(const std::filesystem::path& path, std::string frame = "unknown");
+// What a trajectory reader does with the order of the stamps (ReadTumTrajectory, ReadEurocGroundTruth):
+//   kStrict     stamps must increase strictly, row after row (an error names the file:line otherwise); the
+//               default, for sequences and run outputs, whose users rely on Trajectory's sorted invariant.
+//   kAsWritten  the rows in file order, stamps repeated or decreasing as written: for `attslam eval`, which
+//               pairs them as evo does (eval/association.h) and must read what other SLAM systems write
+//               (ORB-SLAM repeats stamps after a reset).
+enum class StampOrder { kStrict, kAsWritten };
+
+// Rejects an empty file, a row without 8 fields, non-finite values, non-increasing stamps (kStrict only) and
+// quaternions whose norm is not 1 within 1e-2 (they are normalised). Each message names file:line.
+Result<Trajectory> ReadTumTrajectory(const std::filesystem::path& path, std::string frame = "unknown",
+                                     StampOrder order = StampOrder::kStrict);
 
 // One pose per line with a "# timestamp tx ty tz qx qy qz qw" header: stamps with nine decimals, numbers in
 // their shortest exact form (round-trip exact). Atomic (temporary file + rename). An empty trajectory gives a

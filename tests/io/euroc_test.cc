@@ -319,6 +319,28 @@ TEST(EurocReader, GroundTruthBadRows) {
   EXPECT_EQ(r->poses[1].T_w_x.translation(), Eigen::Vector3d(4, 5, 6));
 }
 
+TEST(EurocReader, EstimateCsvAndRowsAsWritten) {
+  TempDir tmp;
+  const std::filesystem::path csv = tmp / "est.csv";
+  // An EuRoC-style estimate: 8 columns with ", " separators, the quaternion w first; the third row goes back.
+  WriteText(csv,
+            "#timestamp [ns], p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z []\n"
+            "1403715273262142976, 1, 2, 3, 1, 0, 0, 0\n"
+            "1403715273312142976, 4, 5, 6, 0, 1, 0, 0\n"
+            "1403715273312142976, 7, 8, 9, 0, 0, 1, 0\n"
+            "1403715273300000000, 1, 1, 1, 0, 0, 0, 1\n");
+  EXPECT_THAT(ReadEurocGroundTruth(csv).status().message(), HasSubstr(csv.string() + ":4: timestamps must increase"));
+  const Result<Trajectory> r = ReadEurocGroundTruth(csv, StampOrder::kAsWritten);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->size(), 4u);
+  EXPECT_EQ(r->poses[0].t_ns, 1403715273262142976LL);
+  EXPECT_EQ(r->poses[2].t_ns, 1403715273312142976LL);
+  EXPECT_EQ(r->poses[3].t_ns, 1403715273300000000LL);
+  EXPECT_EQ(r->poses[2].T_w_x.translation(), Eigen::Vector3d(7, 8, 9));
+  EXPECT_EQ(r->poses[1].T_w_x.unit_quaternion().coeffs(), Eigen::Vector4d(1, 0, 0, 0));  // x y z w: q_RS_x = 1
+  EXPECT_EQ(r->poses[3].T_w_x.unit_quaternion().coeffs(), Eigen::Vector4d(0, 0, 1, 0));
+}
+
 TEST(EurocReader, GroundTruthErrorPropagatesFromReadEuroc) {
   TempDir tmp;
   MakeSyntheticEuroc(tmp.path(), 2);

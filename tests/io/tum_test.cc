@@ -58,6 +58,30 @@ TEST(TumTrajectory, BadInputNamesFileAndLine) {
   EXPECT_EQ(ReadTumTrajectory(tmp / "absent.txt").status().code(), StatusCode::kNotFound);
 }
 
+TEST(TumTrajectory, AsWrittenKeepsRepeatedAndUnsortedRowsInFileOrder) {
+  TempDir tmp;
+  const fs::path path = tmp / "orb.txt";
+  // ORB-SLAM after a reset: 2.0 s repeated, then back to 1.5 s.
+  WriteText(path,
+            "1.0 0 0 0 0 0 0 1\n"
+            "2.0 1 0 0 0 0 0 1\n"
+            "2.0 2 0 0 0 0 0 1\n"
+            "1.5 3 0 0 0 0 0 1\n");
+  EXPECT_THAT(ReadTumTrajectory(path).status().message(), HasSubstr(":3: timestamps must increase"));
+  const Result<Trajectory> t = ReadTumTrajectory(path, "unknown", StampOrder::kAsWritten);
+  ASSERT_TRUE(t.ok()) << t.status().ToString();
+  ASSERT_EQ(t->size(), 4u);
+  const std::vector<TimestampNs> stamps = {1'000'000'000, 2'000'000'000, 2'000'000'000, 1'500'000'000};
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(t->poses[i].t_ns, stamps[i]) << i;
+    EXPECT_EQ(t->poses[i].T_w_x.translation().x(), static_cast<double>(i)) << i;  // file order kept
+  }
+  // Everything else is checked as before.
+  WriteText(path, "1.0 0 0 0 0 0 0 1\n0.5 0 0 0 0 0 1\n");
+  EXPECT_THAT(ReadTumTrajectory(path, "unknown", StampOrder::kAsWritten).status().message(),
+              HasSubstr(path.string() + ":2: expected 8 fields"));
+}
+
 TEST(TumTrajectory, WriterRoundTripIsExact) {
   TempDir tmp;
   Trajectory traj;
