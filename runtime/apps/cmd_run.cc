@@ -65,7 +65,7 @@ CommandText RunCommandText() {
   t.usage =
       "attslam run [SEQUENCE_DIR] [--config settings.yaml] [--out DIR] [--threads 1|2] [--max-frames N] "
       "[--seed N] [--saliency SOURCE] [--saliency-floor B] [--entropy off|veto|trigger|both] [--entropy-threshold X] "
-      "[--skip-bad-frames]";
+      "[--skip-bad-frames] [--loop N]";
   t.description =
       "Tracks every frame of a EuRoC ASL (mav0/cam0) or TUM RGB-D folder and maps it: ORB features, two-view\n"
       "initialisation, motion-model / reference-keyframe / local-map tracking, local mapping with weighted local\n"
@@ -102,7 +102,15 @@ int RunRun(const std::vector<std::string>& argv) {
       ->check(ExpectInteger())
       ->capture_default_str();
   app.add_flag("--pin", o.pin_cores, "pin the mapping thread to core 1");
-  app.add_option("--max-frames", o.max_frames, "stop after N frames")->type_name("N")->check(ExpectInteger());
+  app.add_option("--max-frames", o.max_frames, "stop after N frames (per loop)")
+      ->type_name("N")
+      ->check(ExpectInteger());
+  app.add_option("--loop", o.loops,
+                 "play the sequence N times in a row as one flight, stamps continuing (soak test; stats.json "
+                 "\"loops\": memory, map size and tracking time per loop)")
+      ->type_name("N")
+      ->check(ExpectInteger())
+      ->capture_default_str();
   app.add_option("--seed", seed, "seed of the initialisation's RANSAC (and of the built-in sequence)")
       ->type_name("N")
       ->check(ExpectInteger())
@@ -169,6 +177,10 @@ int RunRun(const std::vector<std::string>& argv) {
   }
   if (o.threads != 1 && o.threads != 2) {
     PrintError("run", Status::InvalidArgument("--threads: expected 1 or 2, got " + std::to_string(o.threads)));
+    return kExitUsage;
+  }
+  if (o.loops < 1) {
+    PrintError("run", Status::InvalidArgument("--loop: expected at least 1, got " + std::to_string(o.loops)));
     return kExitUsage;
   }
   if (seed < 0) {

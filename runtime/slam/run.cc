@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <numeric>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 #include <vector>
@@ -83,6 +85,77 @@ std::string FramesCsv(const Outputs& out) {
   return s.str();
 }
 
+// The shift of one loop's stamps over the previous loop's (RunOptions::loops): the span of the frames played plus
+// one frame period, so the first frame of a loop follows the last of the previous one as the next frame would.
+TimestampNs LoopPeriod(const io::Sequence& sequence, std::int64_t per_loop) {
+  const auto n = static_cast<std::size_t>(per_loop);
+  TimestampNs frame_period = sequence.camera.rate_hz > 0
+                                 ? static_cast<TimestampNs>(std::llround(1e9 / sequence.camera.rate_hz))
+                                 : 50'000'000;  // EuRoC's 20 Hz when the rate is unknown
+  if (n >= 2) frame_period = sequence.frames[1].t_ns - sequence.frames[0].t_ns;
+  return n == 0 ? 0 : sequence.frames[n - 1].t_ns - sequence.frames[0].t_ns + frame_period;
+}
+
+// The ground truth of a looped run: the poses over the frames played (and half a period either side), repeated
+// with each loop's shift, so stamps keep increasing.
+Trajectory LoopGroundTruth(const Trajectory& gt, const std::vector<io::ImageFrame>& frames, std::int64_t per_loop,
+                           int loops, TimestampNs period) {
+  Trajectory looped;
+  looped.frame = gt.frame;
+  looped.source = gt.source + " (looped " + std::to_string(loops) + " times)";
+  const TimestampNs first = frames.front().t_ns, last = frames[static_cast<std::size_t>(per_loop - 1)].t_ns;
+  const TimestampNs half = (period - (last - first)) / 2;
+  for (int loop = 0; loop < loops; ++loop) {
+    for (const StampedPose& p : gt.poses) {
+      if (p.t_ns < first - half || p.t_ns >= last + half) continue;
+      looped.poses.push_back({p.t_ns + loop * period, p.T_w_x});
+    }
+  }
+  return looped;
+}
+
+// Resident memory of this process in MB (/proc/self/status): now (VmRSS) and its peak so far (VmHWM).
+std::pair<double, double> ResidentMemoryMb() {
+  std::ifstream in("/proc/self/status");
+  double rss_kb = 0, peak_kb = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) rss_kb = std::atof(line.c_str() + 6);
+    if (line.rfind("VmHWM:", 0) == 0) peak_kb = std::atof(line.c_str() + 6);
+  }
+  return {rss_kb / 1024.0, peak_kb / 1024.0};
+}
+
+// One loop of a looped run (frames[first..] are its frames): memory at its end, the map it ends with (the totals
+// of the last tracked frame's snapshot), the maps made so far and its tracking time.
+nlohmann::json LoopStats(int loop, const std::vector<tracking::FrameResult>& frames, std::size_t first, bool partial) {
+  const auto [rss_mb, peak_mb] = ResidentMemoryMb();
+  double total_ms = 0;
+  std::int64_t tracked = 0;
+  int map_keyframes = 0, map_points = 0;
+  std::set<int> maps;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    maps.insert(frames[i].map_id);
+    if (i < first) continue;
+    total_ms += frames[i].timings.total_ms;
+    if (frames[i].tracked) {
+      ++tracked;
+      map_keyframes = frames[i].map_keyframes;
+      map_points = frames[i].map_points;
+    }
+  }
+  const std::size_t n = frames.size() - first;
+  return {{"loop", loop},
+          {"frames", n},
+          {"complete", !partial},
+          {"tracked_frames", tracked},
+          {"mean_tracking_ms", n > 0 ? total_ms / static_cast<double>(n) : 0.0},
+          {"rss_mb", rss_mb},
+          {"peak_rss_mb", peak_mb},
+          {"map_keyframes", map_keyframes},
+          {"map_points", map_points},
+          {"maps_so_far", maps.size()}};
+}
+
 // What a run writes into OUT; stats.json last (see run.h).
 constexpr const char* kOutputFiles[] = {"trajectory.txt", "keyframes.txt", "frames.csv", "keyframe_entropy.csv",
                                         "stats.json"};
@@ -119,6 +192,9 @@ Status PrepareOutputFolder(const std::filesystem::path& out) {
 
 Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool>* stop,
                                const RunProgressFn& progress) {
+  if (options.loops < 1) {
+    return Status::InvalidArgument("loops: expected at least 1, got " + std::to_string(options.loops));
+  }
   io::OpenSequenceOptions open;
   open.settings = options.settings;
   open.missing_images = options.skip_bad_frames ? io::MissingImages::kKeep : io::MissingImages::kError;
@@ -151,23 +227,33 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
 
   ATTSLAM_RETURN_IF_ERROR(PrepareOutputFolder(options.out));
 
-  const std::int64_t total =
+  const std::int64_t per_loop =
       options.max_frames >= 0
           ? std::min<std::int64_t>(options.max_frames, static_cast<std::int64_t>(sequence.frames.size()))
           : static_cast<std::int64_t>(sequence.frames.size());
+  const std::int64_t total = per_loop * options.loops;
+  const TimestampNs loop_period = LoopPeriod(sequence, per_loop);
+  if (options.loops > 1 && sequence.ground_truth) {
+    sequence.ground_truth =
+        LoopGroundTruth(*sequence.ground_truth, sequence.frames, per_loop, options.loops, loop_period);
+  }
   Outputs out;
   out.frames.reserve(static_cast<std::size_t>(total));
   Status input_error = Status::Ok();
   RunSummary summary;
   constexpr std::size_t kSkippedListed = 20;  // stats.json lists the first skipped frames, and counts them all
   nlohmann::json skipped = nlohmann::json::array();
+  nlohmann::json loops = nlohmann::json::array();
+  std::size_t loop_first_result = 0;  // out.frames index where the current loop starts
   const SteadyClock::time_point run_start = SteadyClock::now();
   for (std::int64_t i = 0; i < total; ++i) {
     if (stop != nullptr && stop->load(std::memory_order_relaxed)) {
       summary.stopped = true;
       break;
     }
-    Result<cv::Mat> image = sequence.LoadImage(static_cast<std::size_t>(i));
+    const std::size_t k = static_cast<std::size_t>(i % per_loop);  // the frame of the sequence
+    const TimestampNs stamp = sequence.frames[k].t_ns + (i / per_loop) * loop_period;
+    Result<cv::Mat> image = sequence.LoadImage(k);
     if (!image.ok()) {
       if (!options.skip_bad_frames) {
         input_error = image.status();
@@ -176,19 +262,23 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
       if (skipped.size() < kSkippedListed) skipped.push_back({{"frame", i}, {"error", image.status().message()}});
       ++summary.frames_skipped;
       if (options.warn) options.warn("frame " + std::to_string(i) + " skipped: " + image.status().message());
-      if (progress) progress(i + 1, total);
-      continue;
+    } else {
+      Result<tracking::FrameResult> r = system->ProcessFrame(*image, i, stamp);
+      if (!r.ok()) {
+        input_error = Status(r.status().code(), "frame " + std::to_string(i) + " (" + sequence.frames[k].path.string() +
+                                                    "): " + r.status().message());
+        break;
+      }
+      out.frames.push_back(*r);
     }
-    Result<tracking::FrameResult> r =
-        system->ProcessFrame(*image, i, sequence.frames[static_cast<std::size_t>(i)].t_ns);
-    if (!r.ok()) {
-      input_error = Status(r.status().code(), "frame " + std::to_string(i) + " (" +
-                                                  sequence.frames[static_cast<std::size_t>(i)].path.string() +
-                                                  "): " + r.status().message());
-      break;
+    if (static_cast<std::int64_t>(k) == per_loop - 1) {
+      loops.push_back(LoopStats(static_cast<int>(i / per_loop), out.frames, loop_first_result, false));
+      loop_first_result = out.frames.size();
     }
-    out.frames.push_back(*r);
     if (progress) progress(i + 1, total);
+  }
+  if (loop_first_result < out.frames.size()) {
+    loops.push_back(LoopStats(static_cast<int>(loops.size()), out.frames, loop_first_result, true));
   }
   system->Finish();
   const double wall_s = MsSince(run_start) / 1000.0;
@@ -251,6 +341,7 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   j["frames"] = summary.frames;
   j["frames_skipped"] = summary.frames_skipped;
   j["skipped"] = skipped;
+  j["loops"] = loops;
   j["tracked_frames"] = summary.tracked_frames;
   j["tracked_ratio_after_init"] = summary.tracked_ratio_after_init;
   j["initialized_at_frame"] = summary.initialized_at_frame;

@@ -37,7 +37,11 @@ struct RunOptions {
   std::filesystem::path out = "attslam_run";
   int threads = 1;
   bool pin_cores = false;
-  std::int64_t max_frames = -1;  // < 0: all
+  std::int64_t max_frames = -1;  // < 0: all (per loop)
+  // Plays the sequence (its first max_frames frames) this many times in a row, as one flight: loop k's stamps
+  // are shifted by k times the loop's span plus one frame period, and so is the ground truth. For soak tests
+  // (memory, map size and tracking time per loop: stats.json "loops").
+  int loops = 1;
   std::uint64_t seed = 0;        // RANSAC of the initialisation
   SystemOptions system;          // tracking/mapping options (threads and seed above override)
   // Entropy.* from the command line: over the settings file's, which are over system.tracking.entropy.

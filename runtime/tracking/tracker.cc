@@ -22,8 +22,7 @@ Status TrackerOptions::Validate() const {
   if (init_min_features < 8 || init_min_matches < 8) {
     return Status::InvalidArgument("tracking.init_min_features / init_min_matches: expected >= 8");
   }
-  if (!(motion_search_radius > 0 && reference_search_radius > 0 && lost_search_radius > 0 &&
-        init_search_window > 0)) {
+  if (!(motion_search_radius > 0 && reference_search_radius > 0 && lost_search_radius > 0 && init_search_window > 0)) {
     return Status::InvalidArgument("tracking search radii: expected > 0");
   }
   if (lost_frames_before_reset < 1) return Status::InvalidArgument("tracking.lost_frames_before_reset: expected >= 1");
@@ -43,8 +42,8 @@ TwoViewInitializerOptions InitializerOptions(const TrackerOptions& options) {
 
 }  // namespace
 
-Result<std::unique_ptr<Tracker>> Tracker::Create(const TrackerOptions& options, const Camera& camera,
-                                                 MappingPort* port, pipeline::InterruptFlag* ba_interrupt) {
+Result<std::unique_ptr<Tracker>> Tracker::Create(const TrackerOptions& options, const Camera& camera, MappingPort* port,
+                                                 pipeline::InterruptFlag* ba_interrupt) {
   ATTSLAM_RETURN_IF_ERROR(options.Validate());
   ATTSLAM_CHECK(port != nullptr);
   ATTSLAM_ASSIGN_OR_RETURN(std::unique_ptr<frontend::FeatureExtractor> extractor,
@@ -122,9 +121,8 @@ Result<FrameResult> Tracker::Track(const cv::Mat& image, std::int64_t index, Tim
 }
 
 void Tracker::TakeNewSnapshot() {
-  if (!local_map_.Refresh([this](std::shared_ptr<const map::LocalMapSnapshot>* s) {
-        return mapping_.TakeSnapshot(s);
-      })) {
+  if (!local_map_.Refresh(
+          [this](std::shared_ptr<const map::LocalMapSnapshot>* s) { return mapping_.TakeSnapshot(s); })) {
     return;
   }
   // The last frame's matches refer to the previous snapshot's slots: carry them over by point id.
@@ -190,9 +188,12 @@ bool Tracker::TrackPose(FrameResult* result) {
 
 bool Tracker::RunSearch(PoseSearch search, FrameResult* result) {
   switch (search) {
-    case PoseSearch::kMotionModel: return TrackWithMotionModel(result);
-    case PoseSearch::kReferenceKeyFrame: return TrackReferenceKeyFrame(options_.reference_search_radius, result);
-    case PoseSearch::kRecovery: return TrackReferenceKeyFrame(options_.lost_search_radius, result);
+    case PoseSearch::kMotionModel:
+      return TrackWithMotionModel(result);
+    case PoseSearch::kReferenceKeyFrame:
+      return TrackReferenceKeyFrame(options_.reference_search_radius, result);
+    case PoseSearch::kRecovery:
+      return TrackReferenceKeyFrame(options_.lost_search_radius, result);
   }
   return false;
 }
@@ -225,8 +226,7 @@ bool Tracker::TrackReferenceKeyFrame(double radius, FrameResult* result) {
 
 int Tracker::RefinePose(FrameResult* result) {
   const SteadyClock::time_point tp = SteadyClock::now();
-  const int inliers =
-      refiner_.Refine(*local_map_.snapshot(), extractor_->pyramid(), current_.weights, &current_);
+  const int inliers = refiner_.Refine(*local_map_.snapshot(), extractor_->pyramid(), current_.weights, &current_);
   result->timings.pose_ms += MsSince(tp);
   result->matches = inliers;
   return inliers;
@@ -262,6 +262,8 @@ void Tracker::Tracked(FrameResult* result) {
   result->T_c_w = current_.T_c_w;
   const map::LocalMapSnapshot& snapshot = *local_map_.snapshot();
   current_.StoreIds(snapshot);
+  result->map_keyframes = snapshot.map_keyframes;
+  result->map_points = snapshot.map_points;
   const int ref_slot = ReferenceKeyFrameSlot();
   if (ref_slot >= 0) {
     result->reference_kf = snapshot.keyframes[ref_slot].id;

@@ -66,13 +66,13 @@ struct TrackerOptions {
   int init_min_matches = 100;   // ... and at least 100 matches
   double init_search_window = 100.0;
   geometry::TwoViewOptions two_view;
-  double motion_search_radius = 15.0;     // px at level 0 (ORB-SLAM mono: 15, doubled on a second attempt)
+  double motion_search_radius = 15.0;  // px at level 0 (ORB-SLAM mono: 15, doubled on a second attempt)
   int motion_min_matches = 20;
   double reference_search_radius = 60.0;  // the bag-of-words stand-in
   double lost_search_radius = 120.0;
   int reference_min_matches = 15;
   int min_inliers_after_pose = 10;
-  int local_map_min_inliers = 30;        // 50 in the frames right after a recovery
+  int local_map_min_inliers = 30;  // 50 in the frames right after a recovery
   int lost_frames_before_reset = 40;
   kernels::ba::PoseOptimizerOptions pose;
   KeyFrameDecisionOptions keyframes;
@@ -113,7 +113,9 @@ struct FrameResult {
   int saliency_age = -1;          // frames between this frame and the map its weights came from; -1: no map
   int matches = 0;                // inlier matches after the last pose optimisation
   int local_map_points = 0;
-  const char* method = "";        // "init", "motion", "reference", "recovery", ""
+  int map_keyframes = 0;  // whole-map totals of the snapshot a tracked frame used (statistics only)
+  int map_points = 0;
+  const char* method = "";  // "init", "motion", "reference", "recovery", ""
   // The pose relative to the reference keyframe, so the final trajectory can follow the keyframe as mapping
   // refines it (ORB-SLAM's trajectory output); reference_kf is kNoId when the keyframe was not at hand.
   map::KeyFrameId reference_kf = map::kNoId;
@@ -130,8 +132,8 @@ class Tracker {
  public:
   // port: tracking's end of the link to mapping; ba_interrupt: the pipeline's BA interrupt flag, or null (the
   // synchronous pipeline has nothing to interrupt). Both outlive the tracker.
-  static Result<std::unique_ptr<Tracker>> Create(const TrackerOptions& options, const Camera& camera,
-                                                 MappingPort* port, pipeline::InterruptFlag* ba_interrupt);
+  static Result<std::unique_ptr<Tracker>> Create(const TrackerOptions& options, const Camera& camera, MappingPort* port,
+                                                 pipeline::InterruptFlag* ba_interrupt);
   ~Tracker();
 
   // Tracks one frame. Errors only for bad input (image size or type); a frame that cannot be tracked is a
@@ -150,8 +152,8 @@ class Tracker {
   const frontend::ScalePyramid& pyramid() const { return extractor_->pyramid(); }
 
  private:
-  Tracker(const TrackerOptions& options, const Camera& camera, MappingPort* port,
-          pipeline::InterruptFlag* ba_interrupt, std::unique_ptr<frontend::FeatureExtractor> extractor,
+  Tracker(const TrackerOptions& options, const Camera& camera, MappingPort* port, pipeline::InterruptFlag* ba_interrupt,
+          std::unique_ptr<frontend::FeatureExtractor> extractor,
           std::unique_ptr<frontend::FeatureExtractor> init_extractor);
 
   void TakeNewSnapshot();

@@ -9,6 +9,8 @@ attslam_add_test(test_slam_run_faults SOURCES run_faults_test.cc LIBS attslam::r
                  LABEL integration)
 target_compile_definitions(test_slam_run_faults PRIVATE ATTSLAM_BINARY="$<TARGET_FILE:attslam>")
 add_dependencies(test_slam_run_faults attslam)
+attslam_add_test(test_slam_run_loop SOURCES run_loop_test.cc LIBS attslam::runtime nlohmann_json::nlohmann_json
+                 LABEL integration)
 attslam_add_test(test_slam_tracking_allocation SOURCES tracking_allocation_test.cc LIBS attslam::runtime
                  LABEL integration STRESS)
 attslam_add_test(test_slam_tracking_protocol SOURCES tracking_protocol_test.cc LIBS attslam::runtime
