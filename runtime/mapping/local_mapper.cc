@@ -18,6 +18,12 @@ struct Overloaded : Handlers... {
   using Handlers::operator()...;
 };
 
+void AppendKeyFrameRecords(const map::Map& m, std::vector<KeyFrameRecord>* out) {
+  for (const auto& kf : m.keyframes()) {
+    out->push_back({m.map_id(), kf->id(), kf->data->frame_index, kf->data->stamp, kf->T_c_w, kf->bad});
+  }
+}
+
 }  // namespace
 
 Status LocalMapperOptions::Validate() const {
@@ -59,7 +65,7 @@ void LocalMapper::StartMap(int map_id) {
   if (map_ && map_->map_id() == map_id) {
     if (map_->keyframes().empty()) return;
   }
-  if (map_ && !map_->keyframes().empty()) finished_maps_.push_back(std::move(map_));
+  if (map_ && !map_->keyframes().empty()) AppendKeyFrameRecords(*map_, &finished_keyframes_);
   map_ = std::make_unique<map::Map>(map_id);
   recent_points_.Clear();
 }
@@ -147,14 +153,8 @@ void LocalMapper::PublishEmpty(int map_id) {
 }
 
 std::vector<KeyFrameRecord> LocalMapper::KeyFrames() const {
-  std::vector<KeyFrameRecord> out;
-  auto add = [&](const map::Map& m) {
-    for (const auto& kf : m.keyframes()) {
-      out.push_back({m.map_id(), kf->id(), kf->data->frame_index, kf->data->stamp, kf->T_c_w, kf->bad});
-    }
-  };
-  for (const auto& m : finished_maps_) add(*m);
-  if (map_) add(*map_);
+  std::vector<KeyFrameRecord> out = finished_keyframes_;
+  if (map_) AppendKeyFrameRecords(*map_, &out);
   return out;
 }
 

@@ -122,7 +122,10 @@ class LocalMapper {
   RecentPoints recent_points_;
 
   std::unique_ptr<map::Map> map_;
-  std::vector<std::unique_ptr<map::Map>> finished_maps_;  // maps given up by a reset, kept for the output
+  // The keyframes of the maps given up by a reset, with their final poses, for the output. The maps themselves
+  // are freed: kept whole, each reset's map stayed in memory to the end (about 24 MB per map of the built-in flight,
+  // so RSS grew by that much with every reset of a looped run).
+  std::vector<KeyFrameRecord> finished_keyframes_;
   std::uint64_t version_ = 0;
   MappingStats stats_;
 };
