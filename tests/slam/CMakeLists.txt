@@ -7,7 +7,8 @@ add_dependencies(test_slam_run_cli attslam)
 # Fault injection: broken frames, unwritable and full output folders, SIGTERM and kill -9 at random moments.
 attslam_add_test(test_slam_run_faults SOURCES run_faults_test.cc LIBS attslam::runtime nlohmann_json::nlohmann_json
                  LABEL integration)
-target_compile_definitions(test_slam_run_faults PRIVATE ATTSLAM_BINARY="$<TARGET_FILE:attslam>")
+target_compile_definitions(test_slam_run_faults PRIVATE ATTSLAM_BINARY="$<TARGET_FILE:attslam>"
+                                                         ATTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_slam_run_faults attslam)
 attslam_add_test(test_slam_run_loop SOURCES run_loop_test.cc LIBS attslam::runtime nlohmann_json::nlohmann_json
                  LABEL integration)

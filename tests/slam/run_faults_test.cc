@@ -274,6 +274,27 @@ TEST_F(RunFaults, ADiskThatFillsWhileWritingIsAnErrorNamingTheFileAndWhatWasWrit
   }
 }
 
+TEST_F(RunFaults, ACorruptModelFileIsAnErrorNamingItBeforeAnyOutputIsTouched) {
+  const fs::path models = Root() / "models";
+  fs::create_directories(models);
+  const fs::path shipped = fs::path(ATTSLAM_SOURCE_DIR) / "quantized_models" / "salnavnet";
+  for (const char* f : {"salnavnet_lite_int8.safetensors", "salnavnet_lite_f32.safetensors"}) {
+    fs::copy_file(shipped / f, models / f, fs::copy_options::overwrite_existing);
+  }
+  fs::resize_file(models / "salnavnet_lite_int8.safetensors", 1000);  // cut inside its tensors
+  const fs::path out = Root() / "out_model";
+  fs::create_directories(out);
+  std::ofstream(out / "stats.json") << "{\"from\": \"the previous run\"}\n";
+  Child child({Seq().string(), "--out", out.string(), "--saliency", "salnavnet", "--model-dir", models.string()},
+              Root());
+  const int code = child.Wait();
+  const std::string log = child.Log();
+  EXPECT_EQ(code, 1) << log;
+  EXPECT_NE(log.find((models / "salnavnet_lite_int8.safetensors").string()), std::string::npos) << log;
+  EXPECT_EQ(ReadText(out / "stats.json"), "{\"from\": \"the previous run\"}\n") << "a run that never started "
+                                                                                   "leaves the folder as it was";
+}
+
 // The moments are drawn from a fixed seed over the span of an undisturbed run, so the test is the same every time
 // while the moments fall where they fall in the run (before tracking, mid-run, while writing, after the end).
 std::vector<double> KillMoments(int n, double span_s, std::uint32_t seed) {
