@@ -13,6 +13,7 @@ project(attslam VERSION 0.1.0 DESCRIPTION "Embedded runtime for Attention-SLAM" 
 option(ATTSLAM_KERNELS_ONLY "Build only kernels/ and their tests (used by cross builds)" OFF)
 option(ATTSLAM_BUILD_TESTS "Build the tests" ON)
 option(ATTSLAM_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(ATTSLAM_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (clang only; preset 'fuzz')" OFF)
 option(ATTSLAM_GTEST_FROM_SOURCE "Build GoogleTest from /usr/src/googletest (cross builds)" OFF)
 set(ATTSLAM_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real test data (EuRoC frames, trajectories, BAL, ...); tests that need it skip when it is absent")
@@ -44,6 +45,20 @@ endif()
 add_subdirectory(kernels)
 if(NOT ATTSLAM_KERNELS_ONLY)
   add_subdirectory(runtime)
+endif()
+
+# libFuzzer harnesses of the file readers (tests/fuzz, run by bench/fuzz/run.sh). libFuzzer ships with clang only;
+# the preset `fuzz` compiles the libraries with -fsanitize=fuzzer-no-link,address,undefined for coverage feedback.
+if(ATTSLAM_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ATTSLAM_BUILD_FUZZERS=ON needs clang (libFuzzer, -fsanitize=fuzzer), but the C++ compiler is "
+                        "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER}: configure with `cmake --preset fuzz` or "
+                        "-DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(ATTSLAM_KERNELS_ONLY)
+    message(FATAL_ERROR "ATTSLAM_BUILD_FUZZERS=ON needs runtime/io (the readers it fuzzes); ATTSLAM_KERNELS_ONLY is ON")
+  endif()
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(ATTSLAM_BUILD_TESTS)

@@ -1,0 +1,23 @@
+%YAML:1.0
+Camera.type: "KannalaBrandt8"
+Camera.fx: 190.97847715128717
+Camera.fy: 190.9733070521226
+Camera.cx: 254.93170605935475
+Camera.cy: 256.8974428996504
+Camera.k1: 0.0034823894022493434
+Camera.k2: 0.0007150348452162257
+Camera.k3: -0.0020532361418706202
+Camera.k4: 0.00020293673591811182
+Camera.width: 512
+Camera.height: 512
+Camera.fps: 20.0
+Camera.RGB: 0
+ORBextractor.nFeatures: 1500
+ORBextractor.scaleFactor: 1.2
+ORBextractor.nLevels: 8
+ORBextractor.iniThFAST: 20
+ORBextractor.minThFAST: 7
+Entropy.mode: "both"
+Entropy.threshold: 0.9
+Saliency.source: "salnavnet"
+Saliency.floor: 25.5
