@@ -4,9 +4,12 @@
 // and is folded into each int32 lane, q (p - 128) + 128 q = p q, so each lane holds an exact partial dot and one
 // horizontal sum per dot remains.
 // GCC 12's AVX-512 reduction and extract intrinsics pass an _mm256_undefined_* operand that -Wmaybe-uninitialized
-// reports once inlined (a false positive inside the compiler's own header).
+// reports once inlined (a false positive inside the compiler's own header). Clang has no such warning (and warns
+// about the unknown group), so the pragma is GCC's only.
 #pragma GCC diagnostic push
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <immintrin.h>
 
 #include "kernels/cnn/qu8_ops_internal.h"
