@@ -126,9 +126,28 @@ class SensorYaml {
     return *d;
   }
   // YAML forbids a key twice in one map, but yaml-cpp keeps both and Find would see the first: reject it.
+  //
+  // The walk is bounded. Aliases make the document a graph, not a tree: "a: &x [*x]" is a list that holds itself
+  // (an unbounded walk recurses until the stack overflows), and "b: &y [*x, *x]", "c: &z [*y, *y]", ... double
+  // the nodes a walk sees per line (2^n steps for n lines). A sensor.yaml is 3 levels and about 40 nodes, so the
+  // limits below stop both long before they cost anything and never touch a real file.
+  static constexpr int kMaxDepth = 16;
+  static constexpr long kMaxNodes = 10000;
   Status CheckUniqueKeys(const YAML::Node& node) const {
+    long nodes = 0;
+    return CheckUniqueKeys(node, 0, nodes);
+  }
+  Status CheckUniqueKeys(const YAML::Node& node, int depth, long& nodes) const {
+    if (depth > kMaxDepth) {
+      return ErrorAt(node, "nested deeper than " + std::to_string(kMaxDepth) +
+                               " levels (an alias inside its own anchor?); a sensor file is 3 levels deep");
+    }
+    if (++nodes > kMaxNodes) {
+      return ErrorAt(node, "more than " + std::to_string(kMaxNodes) +
+                               " values (aliases that expand to each other?); a sensor file has about 40");
+    }
     if (node.IsSequence()) {
-      for (const YAML::Node& item : node) ATTSLAM_RETURN_IF_ERROR(CheckUniqueKeys(item));
+      for (const YAML::Node& item : node) ATTSLAM_RETURN_IF_ERROR(CheckUniqueKeys(item, depth + 1, nodes));
     }
     if (!node.IsMap()) return Status::Ok();
     std::set<std::string> keys;
@@ -137,7 +156,7 @@ class SensorYaml {
       if (!keys.insert(entry.first.Scalar()).second) {
         return ErrorAt(entry.first, "duplicate key " + Field(entry.first.Scalar()));
       }
-      ATTSLAM_RETURN_IF_ERROR(CheckUniqueKeys(entry.second));
+      ATTSLAM_RETURN_IF_ERROR(CheckUniqueKeys(entry.second, depth + 1, nodes));
     }
     return Status::Ok();
   }

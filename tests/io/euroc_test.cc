@@ -285,6 +285,43 @@ TEST(EurocReader, SensorYamlStructureErrorsNameTheFileAndLine) {
   EXPECT_EQ(ReadEurocCameraYaml(tmp / "absent.yaml").status().code(), StatusCode::kNotFound);
 }
 
+// Crashes of tests/fuzz/euroc_sensor_yaml_fuzzer (inputs in its corpus: yaml_alias_*.yaml): aliases make the
+// document a graph. A list that holds itself made the duplicate-key walk recurse until the stack overflowed, and
+// aliases of aliases made it take 4^n steps (a timeout); the walk now stops at 16 levels and 10000 nodes, with the
+// line of the node where it stopped.
+TEST(EurocReader, SensorYamlRecursiveAndExpandingAliasesAreErrors) {
+  TempDir tmp;
+  const std::filesystem::path path = tmp / "sensor.yaml";
+  const auto read = [&](std::string_view text) {
+    WriteText(path, text);
+    return ReadEurocCameraYaml(path).status();
+  };
+  const std::string p = path.string();
+  const Status cycle = read("camera_model: pinhole\nT_BS: &a [*a]\n");
+  EXPECT_EQ(cycle.code(), StatusCode::kParseError);
+  EXPECT_THAT(cycle.message(), HasSubstr(p + ":2: nested deeper than 16 levels (an alias inside its own anchor?)"));
+  EXPECT_THAT(read("&m {camera_model: *m}\n").message(), HasSubstr("nested deeper than 16 levels"));
+
+  // 10 values, then each line 4 aliases of the line above: 10 * 4^7 = 163840 values on line 8.
+  std::string bomb = "a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (int i = 1; i <= 7; ++i) {
+    const std::string prev = "*a" + std::to_string(i - 1);
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [" + prev + ", " + prev + ", " + prev + ", " +
+            prev + "]\n";
+  }
+  const Status expanding = read(bomb);
+  EXPECT_EQ(expanding.code(), StatusCode::kParseError);
+  EXPECT_THAT(expanding.message(), HasSubstr("more than 10000 values (aliases that expand to each other?)"));
+
+  // An alias that does not recurse is still fine, and the real file stays within both limits.
+  std::string aliased(testing::kEurocSensorYaml);
+  aliased.replace(aliased.find("rate_hz: 20"), 11, "rate_hz: &r 20\nrate_copy: *r");
+  WriteText(path, aliased);
+  const Result<CameraCalibration> cam = ReadEurocCameraYaml(path);
+  ASSERT_TRUE(cam.ok()) << cam.status().ToString();
+  EXPECT_EQ(cam->rate_hz, 20.0);
+}
+
 TEST(EurocReader, GroundTruthBadRows) {
   TempDir tmp;
   const std::filesystem::path gt = tmp / "data.csv";

@@ -1,0 +1,2 @@
+camera_model: pinhole
+T_BS: &a [*a]
