@@ -265,6 +265,8 @@ Result<SafetensorsFile> ParseSafetensors(std::string_view bytes, std::string_vie
       }
       continue;
     }
+    // SerializeSafetensors refuses an empty name, so a file with one could be read but not written back.
+    if (name.empty()) return err("tensor \"\": expected a non-empty tensor name");
     const std::string where = "tensor " + name + ": ";
     if (!v.is_object()) return err(where + "expected an object");
     for (const auto& [k, f] : v.items()) {

@@ -127,6 +127,14 @@ TEST(Safetensors, RejectsMalformedContainers) {
               {"bad.st", "cover 8 bytes", "has 10"});
   ExpectError(ParseSafetensors(Container(R"({"__metadata__":{"k":1}})", 0), "bad.st").status(),
               {"bad.st", "__metadata__.k"});
+  // Found by tests/fuzz/safetensors_fuzzer: the reader took an empty name, which SerializeSafetensors refuses, so
+  // the file could not be written back.
+  ExpectError(
+      ParseSafetensors(Container(R"({"":{"dtype":"U8","shape":[0],"data_offsets":[0,0]}})", 0), "bad.st").status(),
+      {"bad.st: tensor \"\": expected a non-empty tensor name"});
+  SafetensorsFile unnamed;
+  unnamed.tensors = {MakeI8Tensor("", {0}, nullptr)};
+  ExpectError(SerializeSafetensors(unnamed).status(), {"invalid tensor name \"\""});
   // A product of dims that overflows 64 bits is a size mismatch, not a wrap-around.
   ExpectError(ParseSafetensors(Container(R"({"t":{"dtype":"F32","shape":[4294967296,4294967296],)"
                                          R"("data_offsets":[0,0]}})",
