@@ -1,6 +1,7 @@
 #include "runtime/io/settings.h"
 
 #include <cmath>
+#include <exception>
 
 #include <opencv2/core/persistence.hpp>
 
@@ -205,6 +206,11 @@ Result<Settings> ReadOrbSlamSettings(const fs::path& path, std::optional<ImageSi
     return ReadSettings(storage, path.string(), dataset_size);
   } catch (const cv::Exception& e) {
     return FromOpenCvParseError(e, path.string());
+  } catch (const std::exception& e) {
+    // OpenCV 4.6's YAML parser also lets standard exceptions out on some malformed files: "%YAML:1.\n{ :" throws
+    // std::length_error from inside cv::FileStorage's constructor (found by tests/fuzz/settings_fuzzer). Still a
+    // file it cannot parse, not a reason to terminate.
+    return Status::ParseError(path.string() + ": OpenCV cannot parse the file: " + e.what());
   }
 }
 

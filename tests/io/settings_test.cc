@@ -193,5 +193,14 @@ TEST_F(OrbSlamSettings, UnreadableFiles) {
   EXPECT_THAT(broken.status().message(), HasSubstr("(OpenCV YAML parser)"));
 }
 
+// A crash of tests/fuzz/settings_fuzzer (minimised; in its corpus as opencv_length_error.yaml): OpenCV's parser
+// throws std::length_error, not cv::Exception, on this file, and the reader let it out (std::terminate).
+TEST_F(OrbSlamSettings, ParserExceptionsOtherThanOpenCvsAreParseErrors) {
+  const Result<Settings> r = Read("%YAML:1.\n{ :");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kParseError);
+  EXPECT_THAT(r.status().message(), HasSubstr(path_.string() + ": OpenCV cannot parse the file: "));
+}
+
 }  // namespace
 }  // namespace attslam::io
