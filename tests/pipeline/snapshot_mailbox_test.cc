@@ -1,4 +1,5 @@
 #include "runtime/pipeline/snapshot_mailbox.h"
+#include "tests/support/stress_count.h"
 
 #include <gtest/gtest.h>
 
@@ -228,7 +229,7 @@ void RunStress(std::size_t retire_capacity, std::uint64_t count, DestructionLog*
 }
 
 void CheckStress(std::size_t retire_capacity) {
-  constexpr std::uint64_t kCount = 100'000;
+  constexpr std::uint64_t kCount = attslam::testing::StressCount(100'000);
   DestructionLog log(kCount);
   StressResult r;
   std::thread::id reader_id;

@@ -1,4 +1,5 @@
 #include "runtime/pipeline/spsc_queue.h"
+#include "tests/support/stress_count.h"
 
 #include <gtest/gtest.h>
 
@@ -152,7 +153,7 @@ TEST(SpscQueue, BlockedPopWakesOnPushAndOnClose) {
 
 // 1,000,000 sequence numbers through an 8-slot ring: both sides keep finding it full or empty and wait.
 TEST(SpscQueue, TwoThreadStressKeepsOrderAndSum) {
-  constexpr std::uint64_t kCount = 1'000'000;
+  constexpr std::uint64_t kCount = attslam::testing::StressCount(1'000'000);
   SpscQueue<std::uint64_t> q(8);
   std::uint64_t received = 0, sum = 0, out_of_order = 0;
   std::thread consumer([&] {
@@ -174,7 +175,7 @@ TEST(SpscQueue, TwoThreadStressKeepsOrderAndSum) {
 
 // Same, with the non-blocking calls on both sides (spinning with yield), through a 2-slot ring.
 TEST(SpscQueue, TwoThreadStressWithTryCalls) {
-  constexpr std::uint32_t kCount = 200'000;
+  constexpr auto kCount = static_cast<std::uint32_t>(attslam::testing::StressCount(200'000));
   SpscQueue<std::uint32_t> q(2);
   std::uint32_t received = 0, out_of_order = 0;
   std::thread consumer([&] {
@@ -243,7 +244,7 @@ TEST(SpscQueue, MoveOnlyPayloadsDestroyedExactlyOnce) {
 
 // Move-only payloads crossing threads: every payload is destroyed exactly once, on the consumer.
 TEST(SpscQueue, MoveOnlyPayloadsAcrossThreads) {
-  constexpr int kN = 50'000;
+  constexpr int kN = static_cast<int>(attslam::testing::StressCount(50'000));
   Log log(kN);
   SpscQueue<std::unique_ptr<Payload>> q(16);
   int received = 0, out_of_order = 0;

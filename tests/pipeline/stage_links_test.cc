@@ -12,6 +12,7 @@
 #include "runtime/pipeline/stage_port.h"
 #include "runtime/pipeline/synchronous_link.h"
 #include "runtime/pipeline/threaded_link.h"
+#include "tests/support/stress_count.h"
 
 namespace attslam::pipeline {
 namespace {
@@ -130,7 +131,7 @@ TEST(ThreadedLink, InterruptFlagIsSharedByBothSides) {
 // tracking does; a slow stage keeps the message queue full. The reply ring (capacity 1 + 2 -> 4) must never
 // fill (the link aborts if it does), replies must count up by one, and the last snapshot must be the last one.
 TEST(ThreadedLink, StressWithAFullQueueNeverFillsTheReplyRing) {
-  constexpr int kMessages = 20000;
+  constexpr int kMessages = static_cast<int>(attslam::testing::StressCount(20000));
   ThreadedLink<int, Reply, int>* self = nullptr;
   std::uint64_t work = 0;
   ThreadedLink<int, Reply, int> link(1, [&](int&& m, bool) {
