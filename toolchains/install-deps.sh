@@ -6,6 +6,7 @@
 #   toolchains/install-deps.sh --bench    also Ceres (bench-only reference for the BA solver)
 #   toolchains/install-deps.sh --torch    also PyTorch for quantized_models/tools (export, golden data, training)
 #   toolchains/install-deps.sh --dev      also clang-format, clang-tidy
+#   toolchains/install-deps.sh --fuzz     also clang and its sanitizer runtimes (libFuzzer), for the fuzz preset
 #   toolchains/install-deps.sh --shared-tools  also numpy and OpenCV for Debian's python3, which
 #                                         ../shared/tools/render_euroc_like.py needs (tests rendering with it)
 #
@@ -30,6 +31,7 @@ for arg in "$@"; do
     --bench) packages+=(libceres-dev) ;;
     --torch) packages+=(python3-torch python3-numpy python3-pil) ;;
     --dev) packages+=(clang-format clang-tidy) ;;
+    --fuzz) packages+=(clang libclang-rt-14-dev) ;;
     --shared-tools) packages+=(python3-numpy python3-opencv) ;;
     -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
     *) echo "install-deps.sh: unknown option '$arg' (see --help)" >&2; exit 2 ;;
