@@ -31,6 +31,9 @@ template <typename... F>
 struct Overloaded : F... {
   using F::operator()...;
 };
+// C++20 deduces this from an aggregate initialiser by itself, but clang 14 does not implement that (P1816).
+template <typename... F>
+Overloaded(F...) -> Overloaded<F...>;
 
 // Forwards to `inner` and records every message (by type, with std::visit: a new message type is a compile error
 // here until the test says what to record for it) and every blocking call.
