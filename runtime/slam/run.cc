@@ -165,7 +165,10 @@ Status PrepareOutputFolder(const std::filesystem::path& out) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) return Status::IoError("cannot create the output folder " + out.string() + ": " + ec.message());
-  for (const char* name : kOutputFiles) {
+  // stats.json first (kOutputFiles ends with it): a run killed part-way through these removals leaves the previous
+  // run's files without its stats.json, which marks them incomplete, never a stats.json beside a partial set.
+  for (auto it = std::rbegin(kOutputFiles); it != std::rend(kOutputFiles); ++it) {
+    const char* name = *it;
     std::filesystem::remove(out / name, ec);
     if (ec) {
       return Status::IoError("cannot remove the previous run's " + (out / name).string() + ": " + ec.message());

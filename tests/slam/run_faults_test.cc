@@ -322,12 +322,18 @@ TEST_F(RunFaults, KillNineAtTwentyRandomMomentsLeavesEveryOutputAbsentOrWhole) {
     child.Signal(SIGKILL);
     const int code = child.Wait();
     EXPECT_TRUE(code == 128 + SIGKILL || code == 0) << code;
-    // Killed before it cleared the folder, the previous run's set is intact; after, none of it is left.
-    int old_files = 0;
+    // Killed before it cleared the folder, the previous run's set is intact; killed while clearing it (stats.json
+    // goes first), a part of it without stats.json; after, none of it. Never files of both runs.
+    int old_files = 0, new_files = 0;
     for (const char* name : kOutputs) {
-      if (fs::exists(out / name) && fs::last_write_time(out / name) == old_time) ++old_files;
+      if (!fs::exists(out / name)) continue;
+      (fs::last_write_time(out / name) == old_time ? old_files : new_files) += 1;
     }
-    EXPECT_TRUE(old_files == 0 || old_files == 5) << old_files << " files of the previous run beside this one's";
+    EXPECT_TRUE(old_files == 0 || new_files == 0)
+        << old_files << " files of the previous run beside " << new_files << " of this one";
+    if (fs::exists(out / "stats.json") && fs::last_write_time(out / "stats.json") == old_time) {
+      EXPECT_EQ(old_files, 5) << "the previous run's stats.json beside a partial set";
+    }
     const int present = CheckOutputsAbsentOrWhole(out);
     previous_kept += old_files == 5 ? 1 : 0;
     complete += present == 5 && old_files == 0 ? 1 : 0;
