@@ -65,6 +65,8 @@ struct EvalArgs {
   std::optional<fs::path> gt_to_camera;
   double delta = 1.0;
   std::string delta_unit = "frames";
+  double scale_windows_s = 0;  // 0: off
+  double scale_min_path_m = 1;
   bool json = false;
 };
 
@@ -93,6 +95,17 @@ void AddOptions(CLI::App& app, EvalArgs& a) {
       ->capture_default_str();
   app.add_option("--delta-unit", a.delta_unit, "frames | m (path length along the ground truth)")
       ->type_name("U")
+      ->capture_default_str();
+  app.add_option("--scale-windows", a.scale_windows_s,
+                 "also fit a Sim(3) per window of S seconds (sliding by S/2) and report max/min of their scales: "
+                 "the scale drift of a monocular run (0: off)")
+      ->type_name("S")
+      ->check(ExpectNumber())
+      ->capture_default_str();
+  app.add_option("--scale-min-path", a.scale_min_path_m,
+                 "a scale window counts only with this much ground-truth path, metres")
+      ->type_name("M")
+      ->check(ExpectNumber())
       ->capture_default_str();
   app.add_flag("--json", a.json, "print one JSON object instead of the table");
 }
@@ -142,6 +155,17 @@ Result<EvalRequest> ParseRequest(const EvalArgs& a) {
   Result<eval::DeltaUnit> unit = eval::ParseDeltaUnit(a.delta_unit);
   if (!unit.ok()) return AsOption(unit.status());
   o.rpe.unit = *unit;
+  if (a.scale_windows_s < 0) return Status::InvalidArgument("--scale-windows: expected >= 0 s (0: off)");
+  if (a.scale_windows_s > 0) {
+    if (o.alignment != eval::Alignment::kSim3) {
+      return Status::InvalidArgument("--scale-windows: needs --align sim3 (the scale is what it measures)");
+    }
+    eval::ScaleDriftOptions w;
+    w.window_s = a.scale_windows_s;
+    w.step_s = a.scale_windows_s / 2;
+    w.min_path_m = a.scale_min_path_m;
+    o.scale_windows = w;
+  }
   if (Status st = o.Validate(); !st.ok()) return AsOption(st);
   return r;
 }
@@ -336,6 +360,26 @@ nlohmann::json ReportJson(const EvalRequest& r, const Inputs& in, const eval::Ev
                   {"rms_translation", rep.log_error.rms_translation},
                   {"rms_rotation_rad", rep.log_error.rms_rotation},
                   {"count", rep.log_error.count}};
+  if (rep.scale_drift) {
+    const eval::ScaleDriftResult& d = *rep.scale_drift;
+    nlohmann::json windows = nlohmann::json::array();
+    for (const eval::ScaleWindow& w : d.windows) {
+      windows.push_back({{"start_s", w.start_s},
+                         {"pairs", w.pairs},
+                         {"gt_path_m", w.gt_path_m},
+                         {"counted", w.counted},
+                         {"scale", w.scale},
+                         {"rmse_m", w.rmse_m}});
+    }
+    j["scale_drift"] = {{"window_s", r.options.scale_windows->window_s},
+                        {"step_s", r.options.scale_windows->step_s},
+                        {"min_path_m", r.options.scale_windows->min_path_m},
+                        {"windows_counted", d.counted},
+                        {"min_scale", d.min_scale},
+                        {"max_scale", d.max_scale},
+                        {"ratio", d.ratio ? nlohmann::json(*d.ratio) : nlohmann::json()},
+                        {"windows", windows}};
+  }
   return j;
 }
 
@@ -368,6 +412,25 @@ void PrintHuman(const EvalRequest& r, const Inputs& in, const eval::EvalReport& 
   PrintStatsRow("RPE [deg]", ToDegrees(rep.rpe.rotation));
   std::printf("\nSE(3) log RMSE (no alignment): %.7f over %zu pairs (translation %.7f, rotation %.7f rad)\n",
               rep.log_error.rmse, rep.log_error.count, rep.log_error.rms_translation, rep.log_error.rms_rotation);
+  if (!rep.scale_drift) return;
+  const eval::ScaleDriftResult& d = *rep.scale_drift;
+  std::printf("\nscale per %g s window (sliding by %g s; counted with >= %g m of ground-truth path):\n",
+              r.options.scale_windows->window_s, r.options.scale_windows->step_s,
+              r.options.scale_windows->min_path_m);
+  std::printf("%9s %7s %11s %11s %11s\n", "start [s]", "pairs", "path [m]", "scale", "rmse [m]");
+  for (const eval::ScaleWindow& w : d.windows) {
+    if (w.counted) {
+      std::printf("%9.1f %7zu %11.3f %11.5f %11.6f\n", w.start_s, w.pairs, w.gt_path_m, w.scale, w.rmse_m);
+    } else {
+      std::printf("%9.1f %7zu %11.3f %11s %11s\n", w.start_s, w.pairs, w.gt_path_m, "-", "-");
+    }
+  }
+  if (d.ratio) {
+    std::printf("scale drift  : max / min = %.4f (%zu windows counted; min at %.1f s, max at %.1f s)\n", *d.ratio,
+                d.counted, d.windows[d.worst_low].start_s, d.windows[d.worst_high].start_s);
+  } else {
+    std::printf("scale drift  : no window with enough ground-truth path\n");
+  }
 }
 
 }  // namespace
@@ -390,7 +453,10 @@ CommandText EvalCommandText() {
       "p_RS_R_x ...' header is EuRoC csv, ground truth or estimate; rows of 8 numbers are TUM, of 12 KITTI),\n"
       "tum (both files TUM), kitti (both KITTI 3x4 pose files), euroc (ground truth an EuRoC\n"
       "state_groundtruth_estimate0/data.csv or its sequence folder, estimate TUM). --gt-to-camera moves a\n"
-      "body-frame ground truth to the camera with the T_BS of a EuRoC sensor.yaml: T_w_c = T_w_b * T_b_c.";
+      "body-frame ground truth to the camera with the T_BS of a EuRoC sensor.yaml: T_w_c = T_w_b * T_b_c.\n"
+      "--scale-windows S fits a Sim(3) per S-second window of the estimate and reports max/min of the scales,\n"
+      "counting windows with --scale-min-path metres of ground-truth path: a monocular map whose scale jumps\n"
+      "(after a stand-still, a re-initialisation) shows it here even when its global ATE looks fair.";
   return t;
 }
 

@@ -11,6 +11,7 @@ attslam_add_layer(eval
     metrics.cc
     saliency_eval.cc
     saliency_metrics.cc
+    scale_drift.cc
     stats.cc
   LAYERS core saliency
   PRIVATE_LIBS nlohmann_json::nlohmann_json)

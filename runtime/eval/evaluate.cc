@@ -29,6 +29,7 @@ Status EvalOptions::Validate() const {
   if (rpe.unit == DeltaUnit::kMetres && (!std::isfinite(rpe.delta) || !(rpe.delta > 0))) {
     return Status::InvalidArgument("delta: must be a length > 0 m, got " + FormatNumber(rpe.delta));
   }
+  if (scale_windows) ATTSLAM_RETURN_IF_ERROR(scale_windows->Validate());
   return Status::Ok();
 }
 
@@ -49,6 +50,10 @@ Result<EvalReport> Evaluate(const Trajectory& gt_in, const Trajectory& est, cons
   ATTSLAM_ASSIGN_OR_RETURN(report.rpe,
                            ComputeRpe(*gt, est, report.association, report.alignment.S_gt_est, options.rpe));
   report.log_error = ComputeSe3LogRmse(*gt, est, report.association);
+  if (options.scale_windows) {
+    ATTSLAM_ASSIGN_OR_RETURN(report.scale_drift,
+                             ComputeScaleDrift(*gt, est, report.association, *options.scale_windows));
+  }
   return report;
 }
 

@@ -7,6 +7,7 @@ attslam_add_test(test_eval_stats SOURCES test_stats.cc LIBS attslam::runtime LAB
 attslam_add_test(test_eval_association SOURCES test_association.cc LIBS attslam::runtime LABELS "unit")
 attslam_add_test(test_eval_alignment SOURCES test_alignment.cc LIBS attslam::runtime LABELS "unit")
 attslam_add_test(test_eval_ate SOURCES test_ate.cc LIBS attslam::runtime LABELS "unit")
+attslam_add_test(test_eval_scale_drift SOURCES test_scale_drift.cc LIBS attslam::runtime LABELS "unit")
 attslam_add_test(test_eval_rpe SOURCES test_rpe.cc LIBS attslam::runtime LABELS "unit")
 attslam_add_test(test_eval_log_error SOURCES test_log_error.cc LIBS attslam::runtime LABELS "unit")
 attslam_add_test(test_eval_evaluate SOURCES test_evaluate.cc LIBS attslam::runtime LABELS "unit")

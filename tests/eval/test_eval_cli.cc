@@ -118,6 +118,36 @@ TEST_F(EvalCli, HumanTable) {
   EXPECT_TRUE(r.err.empty()) << r.err;
 }
 
+TEST_F(EvalCli, ScaleWindowsReportTheDriftOfAMonocularEstimate) {
+  // The helix is 3 s long (600 poses at 200 Hz); 1 s windows sliding by 0.5 s, each with ~1.3 m of path. The
+  // estimate keeps scale 2.5 throughout: every window fits it and the drift is 1.
+  const auto r = RunEvalInProcess({"--gt", Path("gt.txt"), "--est", Path("est.txt"), "--gt-to-camera",
+                                   Path("sensor.yaml"), "--scale-windows", "1", "--json"});
+  ASSERT_EQ(r.code, cli::kExitOk) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json& d = j["scale_drift"];
+  EXPECT_EQ(d["window_s"], 1.0);
+  EXPECT_EQ(d["step_s"], 0.5);
+  EXPECT_EQ(d["min_path_m"], 1.0);
+  ASSERT_GE(d["windows_counted"].get<int>(), 4);
+  EXPECT_NEAR(d["ratio"].get<double>(), 1.0, 1e-9);
+  for (const auto& w : d["windows"]) {
+    if (w["counted"].get<bool>()) EXPECT_NEAR(w["scale"].get<double>(), 2.5, 1e-9);
+  }
+  // Without enough path nothing counts: no ratio (null), and the table says so.
+  const auto none = RunEvalInProcess({"--gt", Path("gt.txt"), "--est", Path("est.txt"), "--gt-to-camera",
+                                      Path("sensor.yaml"), "--scale-windows", "1", "--scale-min-path", "100"});
+  ASSERT_EQ(none.code, cli::kExitOk) << none.err;
+  EXPECT_NE(none.out.find("scale drift  : no window with enough ground-truth path"), std::string::npos) << none.out;
+  // Scale windows measure a Sim(3) scale: refused with another alignment, and for a negative length.
+  const auto se3 = RunEvalInProcess(
+      {"--gt", Path("gt.txt"), "--est", Path("est.txt"), "--align", "se3", "--scale-windows", "1"});
+  EXPECT_EQ(se3.code, cli::kExitUsage);
+  EXPECT_NE(se3.err.find("--scale-windows"), std::string::npos) << se3.err;
+  const auto neg = RunEvalInProcess({"--gt", Path("gt.txt"), "--est", Path("est.txt"), "--scale-windows", "-1"});
+  EXPECT_EQ(neg.code, cli::kExitUsage);
+}
+
 TEST_F(EvalCli, UsageErrorsExitWith2AndNameTheOption) {
   const std::string gt = Path("gt.txt"), est = Path("est.txt");
   struct Case {
