@@ -240,6 +240,9 @@ int RunRun(const std::vector<std::string>& argv) {
     std::printf("mean tracking time %.2f ms/frame (%d thread%s)\n", r->mean_tracking_ms, o.threads,
                 o.threads == 1 ? ", mapping inline" : "s");
     if (r->ate_rmse_m) std::printf("ATE RMSE (Sim(3), camera frame) %.4f m\n", *r->ate_rmse_m);
+    if (r->window_scale_ratio) {
+      std::printf("scale drift (max / min scale of 10 s windows) %.3f\n", *r->window_scale_ratio);
+    }
     std::printf("outputs in %s\n", o.out.string().c_str());
   }
   constexpr int kExitInterrupted = 130;  // the shell convention for a run ended by SIGINT

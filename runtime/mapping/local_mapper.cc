@@ -33,6 +33,14 @@ Status LocalMapperOptions::Validate() const {
   if (triangulation_neighbours < 1 || fusion_neighbours < 1 || fusion_second_neighbours < 0) {
     return Status::InvalidArgument("mapping neighbour counts: expected >= 1");
   }
+  if (!(triangulation_ratio > 0 && triangulation_ratio <= 1)) {
+    return Status::InvalidArgument("mapping.triangulation_ratio: expected in (0, 1], got " +
+                                   std::to_string(triangulation_ratio));
+  }
+  if (!(triangulation_min_baseline >= 0 && triangulation_min_baseline < 1)) {
+    return Status::InvalidArgument("mapping.triangulation_min_baseline: expected in [0, 1), got " +
+                                   std::to_string(triangulation_min_baseline));
+  }
   if (!(redundancy_ratio > 0 && redundancy_ratio <= 1)) {
     return Status::InvalidArgument("mapping.redundancy_ratio: expected in (0, 1]");
   }
@@ -46,7 +54,8 @@ LocalMapper::LocalMapper(const LocalMapperOptions& options, const Camera& camera
       publish_(std::move(publish)),
       ba_interrupt_(ba_interrupt),
       refresher_(isa, pyramid),
-      triangulator_(camera, pyramid, isa, options.triangulation_neighbours),
+      triangulator_(camera, pyramid, isa, options.triangulation_neighbours, options.triangulation_ratio,
+                    options.triangulation_min_baseline),
       fuser_(camera, pyramid, isa, options.fusion_neighbours, options.fusion_second_neighbours),
       bundle_adjuster_(camera, pyramid) {}
 

@@ -42,6 +42,14 @@ namespace attslam::mapping {
 
 struct LocalMapperOptions {
   int triangulation_neighbours = 20;  // ORB-SLAM monocular
+  // Ratio test of the epipolar search for new points (matching::Matcher::SearchForTriangulation; 1: off, as in
+  // ORB-SLAM, whose vocabulary narrows the candidates instead). Repeated textures need it: see triangulation.h.
+  double triangulation_ratio = 0.8;
+  // The least baseline / median depth of a keyframe pair that triangulates new points. ORB-SLAM's 0.01 lets
+  // keyframes a frame or two apart triangulate: at 1 % of the depth a 1 px error moves a point by ~20 % of its
+  // depth and a twin match in a repeated texture anywhere; 3 % keeps such pairs out (measured on the shared
+  // renderer's MH_01, three seeds: scale drift 1.03 to 1.06 against 1.03 to 1.5 with 0.01).
+  double triangulation_min_baseline = 0.03;
   int fusion_neighbours = 20;
   int fusion_second_neighbours = 5;
   double redundancy_ratio = 0.9;

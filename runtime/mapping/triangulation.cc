@@ -15,13 +15,15 @@ TriangulationView TriangulationView::Of(const map::KeyFrame& kf) {
 }
 
 PointTriangulator::PointTriangulator(const Camera& camera, const frontend::ScalePyramid& pyramid, kernels::Isa isa,
-                                     int neighbours)
+                                     int neighbours, double ratio, double min_baseline_depth_ratio)
     : camera_(camera),
       K_(camera.K()),
       K_inv_(camera.K().inverse()),
       pyramid_(pyramid),
       matcher_(kernels::orb::SelectHammingKernels(isa)),
-      neighbours_(neighbours) {}
+      neighbours_(neighbours),
+      ratio_(ratio),
+      min_baseline_depth_ratio_(min_baseline_depth_ratio) {}
 
 TriangulatedPoint PointTriangulator::Check(const TriangulationView& v1, int i1, const TriangulationView& v2,
                                            int i2) const {
@@ -87,7 +89,7 @@ int PointTriangulator::Run(map::KeyFrame* kf1, PointRefresher* refresher, map::M
     const TriangulationView v2 = TriangulationView::Of(*kf2);
     const double baseline = (v2.centre - v1.centre).norm();
     const double median_depth = MedianDepth(*kf2);
-    if (median_depth <= 0 || baseline / median_depth < kMinBaselineDepthRatio) continue;  // too little parallax
+    if (median_depth <= 0 || baseline / median_depth < min_baseline_depth_ratio_) continue;  // too little parallax
     const frontend::FrameFeatures& f2 = *v2.features;
     const Eigen::Matrix3d F21 = geometry::FundamentalFromPoses(v1.T_c_w, v2.T_c_w, K_, K_);
     // The epipole in image 2: where camera 1's centre projects.
@@ -98,7 +100,7 @@ int PointTriangulator::Run(map::KeyFrame* kf1, PointRefresher* refresher, map::M
     use2_.resize(f2.size());
     for (std::size_t i = 0; i < f2.size(); ++i) use2_[i] = kf2->points[i] == nullptr;
     pairs_.clear();
-    matcher_.SearchForTriangulation(f1, f2, F21, has_epipole ? &epipole : nullptr, pyramid_, use1_, use2_, &pairs_);
+    matcher_.SearchForTriangulation(f1, f2, F21, has_epipole ? &epipole : nullptr, pyramid_, use1_, use2_, &pairs_, ratio_);
 
     for (const auto& [i1, i2] : pairs_) {
       if (!use1_[i1]) continue;  // got a point from an earlier neighbour

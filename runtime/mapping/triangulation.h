@@ -48,12 +48,14 @@ class PointTriangulator {
   static constexpr double kChi2Mono = 5.991;      // 2 DoF, 95 %
   static constexpr double kMinCosParallax = 0.0;  // exclusive
   static constexpr double kMaxCosParallax = 0.9998;
-  static constexpr double kMinBaselineDepthRatio = 0.01;
 
-  PointTriangulator(const Camera& camera, const frontend::ScalePyramid& pyramid, kernels::Isa isa, int neighbours);
+  // ratio: of the epipolar search's ratio test (1: off); min_baseline_depth_ratio: the least baseline / median
+  // depth of a keyframe pair (ORB-SLAM: 0.01).
+  PointTriangulator(const Camera& camera, const frontend::ScalePyramid& pyramid, kernels::Isa isa, int neighbours,
+                    double ratio = 1.0, double min_baseline_depth_ratio = 0.01);
 
   // For kf and each of its best `neighbours` covisible keyframes kf2 (by descending weight) with
-  // baseline / median depth of kf2 >= 0.01: the epipolar search between keypoints of kf and kf2 that have no
+  // baseline / median depth of kf2 >= min_baseline_depth_ratio: the epipolar search between keypoints of kf and kf2 that have no
   // point (matching::Matcher::SearchForTriangulation, with kf2's epipole when camera 1 is in front of it), then
   // Check() of each match whose kf keypoint got no point from an earlier neighbour. Each point that passes is
   // added to *map, observed by both keyframes, refreshed, and put on probation in *recent. Returns the number
@@ -72,6 +74,8 @@ class PointTriangulator {
   frontend::ScalePyramid pyramid_;
   matching::Matcher matcher_;
   int neighbours_;
+  double ratio_;
+  double min_baseline_depth_ratio_;
   // Scratch, reused across keyframes.
   std::vector<std::uint8_t> use1_, use2_;
   std::vector<std::pair<int, int>> pairs_;

@@ -19,6 +19,9 @@ constexpr double kReprojectionChi2 = 5.991;
 // (ORB-SLAM compares the squared distance with 100 * scale, i.e. 10 sqrt(scale) px; we use 10 scale px, the
 // window growing with the keypoint's size as the header states.)
 constexpr double kEpipoleMinDistance = 10.0;
+// Candidates closer than this (px at the best's level) to the best match of a triangulation search are the same
+// image feature, not a twin, for the ratio test.
+constexpr double kTwinMinDistance = 3.0;
 // f2 candidates per block of the epipolar gate.
 constexpr int kGateChunk = 64;
 // The gate's mask scan reads byte k of a block as bits 8k..8k+7 of a word.
@@ -179,8 +182,10 @@ int Matcher::SearchByProjection(const frontend::FrameFeatures& query, std::span<
 int Matcher::SearchForTriangulation(const frontend::FrameFeatures& f1, const frontend::FrameFeatures& f2,
                                     const Eigen::Matrix3d& F21, const Eigen::Vector2d* epipole2,
                                     const frontend::ScalePyramid& pyramid, std::span<const std::uint8_t> use1,
-                                    std::span<const std::uint8_t> use2, std::vector<std::pair<int, int>>* pairs) {
+                                    std::span<const std::uint8_t> use2, std::vector<std::pair<int, int>>* pairs,
+                                    double ratio) {
   const std::size_t n1 = f1.size(), n2 = f2.size();
+  ATTSLAM_CHECK(ratio > 0 && ratio <= 1);
   ATTSLAM_CHECK(use1.size() == n1 && use2.size() == n2);
 
   // Usable f2 keypoints, away from the epipole (a per-keypoint test, independent of x1), packed for the gate.
@@ -230,6 +235,7 @@ int Matcher::SearchForTriangulation(const frontend::FrameFeatures& f1, const fro
                 c = static_cast<float>(l.z() * inv_norm);
     const std::uint8_t* d1 = f1.descriptor(i1);
     int best = kLowThreshold + 1, best_i2 = kNoMatch;
+    line_candidates_.clear();
     // The gate costs a few flops per pair and passes ~1% of them; only those pay for a Hamming distance. It
     // writes a byte mask per chunk (a branch-free loop the compiler vectorises), scanned eight bytes at a time.
     for (int j0 = 0; j0 < m; j0 += kGateChunk) {
@@ -245,10 +251,26 @@ int Matcher::SearchForTriangulation(const frontend::FrameFeatures& f1, const fro
           const int i2 = cand_index_[j0 + w + std::countr_zero(bits) / 8];
           const int dist = static_cast<int>(hamming_.one(d1, f2.descriptor(i2)));
           if (dist < best && dist < distances_[i2]) best = dist, best_i2 = i2;
+          if (ratio < 1) line_candidates_.emplace_back(dist, i2);
         }
       }
     }
     if (best_i2 == kNoMatch) continue;
+    if (ratio < 1) {
+      // A repeated texture puts twins of the true match on the epipolar line, each at a different depth; the
+      // nearest in descriptor space is then as likely a twin as the match, and a twin gives a point at a wrong
+      // depth that later views of nearby poses confirm. So the best must beat every candidate that is not the
+      // same image feature (a keypoint within kTwinMinDistance scale px of it: the same corner at another level
+      // or a neighbouring detection) by the ratio. ORB-SLAM2 narrows the candidates with its vocabulary instead.
+      const Eigen::Vector2d& xb = f2.undistorted[best_i2];
+      const double min_d = kTwinMinDistance * pyramid.scale[f2.level(best_i2)];
+      int second = INT_MAX;
+      for (const auto& [dist, i2] : line_candidates_) {
+        if (i2 == best_i2 || dist >= second) continue;
+        if ((f2.undistorted[i2] - xb).squaredNorm() > min_d * min_d) second = dist;
+      }
+      if (second != INT_MAX && static_cast<double>(best) >= ratio * second) continue;
+    }
     // Each f2 keypoint is used at most once: a better match takes it from the previous one.
     if (matched_[best_i2] != kNoMatch) {
       matches12_[matched_[best_i2]] = kNoMatch;

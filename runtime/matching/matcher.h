@@ -90,10 +90,14 @@ class Matcher {
   // within 3.84 sigma2(level2) px^2 of the epipolar line of x1 (ORB-SLAM's CheckDistEpipolarLine), and x2 farther
   // than 10 * scale(level2) px from the epipole e2 (when the epipole lies in the image; epipole2 = nullptr when it
   // does not). Each i2 is used at most once (best distance wins), orientation check. Appends to *pairs.
+  // ratio < 1 adds a ratio test along the line: the best distance must be below ratio x the distance of every
+  // other candidate on the line that lies more than 3 scale(level) px from it (a twin in a repeated texture, which
+  // would triangulate at a wrong depth); 1 is ORB-SLAM's search without it.
   int SearchForTriangulation(const frontend::FrameFeatures& f1, const frontend::FrameFeatures& f2,
                              const Eigen::Matrix3d& F21, const Eigen::Vector2d* epipole2,
                              const frontend::ScalePyramid& pyramid, std::span<const std::uint8_t> use1,
-                             std::span<const std::uint8_t> use2, std::vector<std::pair<int, int>>* pairs);
+                             std::span<const std::uint8_t> use2, std::vector<std::pair<int, int>>* pairs,
+                             double ratio = 1.0);
 
   // Fusion search: for each candidate the keypoint of `query` in its window, at levels predicted_level - 1 ..
   // predicted_level, with the smallest descriptor distance <= kLowThreshold among those whose reprojection
@@ -125,6 +129,7 @@ class Matcher {
   // position and squared-distance threshold 3.84 sigma2(level).
   std::vector<int> cand_index_;
   std::vector<float> cand_x_, cand_y_, cand_max_d2_;
+  std::vector<std::pair<int, int>> line_candidates_;  // (distance, i2) on one epipolar line, for the ratio test
 };
 
 // The most distinctive descriptor of a set: the one with the least median distance to the others (ORB-SLAM's

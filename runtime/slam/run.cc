@@ -52,6 +52,20 @@ struct Outputs {
   std::vector<mapping::KeyFrameRecord> keyframes;
 };
 
+// The scale drift of one map (eval/scale_drift.h) for stats.json: the windows that counted and the ratio.
+nlohmann::json ScaleDriftJson(const eval::ScaleDriftResult& d, const eval::ScaleDriftOptions& o) {
+  nlohmann::json windows = nlohmann::json::array();
+  for (const eval::ScaleWindow& w : d.windows) {
+    if (!w.counted) continue;
+    windows.push_back({{"start_s", w.start_s}, {"gt_path_m", w.gt_path_m}, {"scale", w.scale}, {"rmse_m", w.rmse_m}});
+  }
+  nlohmann::json j = {{"window_s", o.window_s},   {"step_s", o.step_s},          {"min_path_m", o.min_path_m},
+                      {"windows_counted", d.counted}, {"min_scale", d.min_scale}, {"max_scale", d.max_scale},
+                      {"ratio", nullptr},            {"windows", windows}};
+  if (d.ratio) j["ratio"] = *d.ratio;
+  return j;
+}
+
 // Final camera poses of the tracked frames: relative to their reference keyframe when it is known.
 Trajectory FinalTrajectory(const Outputs& out, int map_id, bool all_maps) {
   std::unordered_map<map::KeyFrameId, const mapping::KeyFrameRecord*> kf_by_id;
@@ -295,7 +309,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   summary.frames = static_cast<std::int64_t>(out.frames.size());
   std::vector<double> total_ms, saliency_ms, orb_ms, matching_ms, pose_ms, keyframe_ms, mapping_ms;
   std::map<int, std::int64_t> tracked_per_map;
-  std::int64_t after_init = 0, tracked_after_init = 0, lost_frames = 0;
+  std::int64_t after_init = 0, tracked_after_init = 0, lost_frames = 0, still_refused = 0;
+  nlohmann::json initializations = nlohmann::json::array();  // every two-view solve that made a map
   bool initialized = false;
   for (const tracking::FrameResult& f : out.frames) {
     total_ms.push_back(f.timings.total_ms);
@@ -320,6 +335,19 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
     }
     if (f.state == tracking::TrackingState::kLost) ++lost_frames;
     if (f.recovered_here) ++summary.recoveries;
+    if (f.keyframe_refused_standing_still) ++still_refused;
+    if (f.init_solve) {
+      const tracking::InitSolve& is = *f.init_solve;
+      initializations.push_back({{"frame", f.index},
+                                 {"reference_frame", is.reference_index},
+                                 {"model", std::string(geometry::TwoViewModelName(is.model))},
+                                 {"h_ratio", is.h_ratio},
+                                 {"parallax_deg", is.parallax_deg},
+                                 {"matches", is.matches},
+                                 {"triangulated", is.triangulated},
+                                 {"depth_spread_p90_p10", is.depth_spread},
+                                 {"kept_by_mapping", f.initialized_here}});
+    }
   }
   summary.tracked_ratio_after_init =
       after_init > 0 ? static_cast<double>(tracked_after_init) / static_cast<double>(after_init) : 0.0;
@@ -349,11 +377,13 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   j["tracked_ratio_after_init"] = summary.tracked_ratio_after_init;
   j["initialized_at_frame"] = summary.initialized_at_frame;
   j["initialized_at_s"] = summary.initialized_at_s;
+  j["initializations"] = initializations;
   j["lost_frames"] = lost_frames;
   j["recoveries"] = summary.recoveries;
   j["resets"] = summary.resets;
   j["maps"] = tracked_per_map.size();
   j["keyframes"] = summary.keyframes;
+  j["keyframes_refused_standing_still"] = still_refused;
   j["map_points"] = summary.map_points;
   j["stopped_early"] = summary.stopped;
   j["input_error"] = input_error.ok() ? "" : input_error.message();
@@ -405,22 +435,50 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   if (sequence.ground_truth && main_map >= 0 && main_count >= 3) {
     eval::EvalOptions eval_options;
     eval_options.alignment = eval::Alignment::kSim3;
+    eval_options.scale_windows = eval::ScaleDriftOptions{};
     if (sequence.ground_truth->frame == "body") eval_options.gt_T_b_c = sequence.camera.T_b_c;
-    const Trajectory est = FinalTrajectory(out, main_map, false);
-    Result<eval::EvalReport> report = eval::Evaluate(*sequence.ground_truth, est, eval_options);
-    if (report.ok()) {
-      summary.ate_rmse_m = report->ate.translation.rmse;
-      j["ate"] = {{"rmse_m", report->ate.translation.rmse},
-                  {"mean_m", report->ate.translation.mean},
-                  {"median_m", report->ate.translation.median},
-                  {"max_m", report->ate.translation.max},
-                  {"pairs", report->ate.translation.count},
+    // Each map has its own scale and frame, so each is aligned on its own; "ate" is the main map's (the one with
+    // the most tracked frames), "ate_all_maps" pools the errors of every map of 3 or more tracked frames, so a
+    // short broken map after a reset still counts.
+    nlohmann::json per_map = nlohmann::json::array();
+    double all_sum2 = 0;
+    std::size_t all_pairs = 0;
+    for (const auto& [map_id, count] : tracked_per_map) {
+      if (count < 3) continue;
+      Result<eval::EvalReport> report =
+          eval::Evaluate(*sequence.ground_truth, FinalTrajectory(out, map_id, false), eval_options);
+      if (!report.ok()) {
+        per_map.push_back({{"map_id", map_id}, {"tracked_frames", count}, {"error", report.status().message()}});
+        if (map_id == main_map) j["ate"] = {{"error", report.status().message()}};
+        continue;
+      }
+      const eval::ErrorStats& e = report->ate.translation;
+      all_sum2 += e.rmse * e.rmse * static_cast<double>(e.count);
+      all_pairs += e.count;
+      const nlohmann::json drift = ScaleDriftJson(*report->scale_drift, *eval_options.scale_windows);
+      per_map.push_back({{"map_id", map_id},
+                         {"tracked_frames", count},
+                         {"pairs", e.count},
+                         {"rmse_m", e.rmse},
+                         {"scale", report->alignment.scale},
+                         {"window_scale_ratio", drift["ratio"]}});
+      if (map_id != main_map) continue;
+      summary.ate_rmse_m = e.rmse;
+      summary.window_scale_ratio = report->scale_drift->ratio;
+      j["ate"] = {{"rmse_m", e.rmse},
+                  {"mean_m", e.mean},
+                  {"median_m", e.median},
+                  {"max_m", e.max},
+                  {"pairs", e.count},
                   {"scale", report->alignment.scale},
                   {"alignment", "sim3"},
                   {"frame", "camera"},
-                  {"map_id", main_map}};
-    } else {
-      j["ate"] = {{"error", report.status().message()}};
+                  {"map_id", main_map},
+                  {"window_scale", drift}};
+    }
+    j["ate_per_map"] = per_map;
+    if (all_pairs > 0) {
+      j["ate_all_maps"] = {{"rmse_m", std::sqrt(all_sum2 / static_cast<double>(all_pairs))}, {"pairs", all_pairs}};
     }
   }
   summary.stats_json = j.dump(2);

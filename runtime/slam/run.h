@@ -71,7 +71,8 @@ struct RunSummary {
   int resets = 0;
   int recoveries = 0;
   double mean_tracking_ms = 0;
-  std::optional<double> ate_rmse_m;
+  std::optional<double> ate_rmse_m;          // main map, Sim(3)
+  std::optional<double> window_scale_ratio;  // main map: max / min scale of 10 s windows (eval/scale_drift.h)
   bool stopped = false;    // by the stop flag
   std::string stats_json;  // the stats.json content
 };

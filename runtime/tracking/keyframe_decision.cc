@@ -1,8 +1,19 @@
 #include "runtime/tracking/keyframe_decision.h"
 
+#include <cstdio>
 #include <string>
 
 namespace attslam::tracking {
+namespace {
+
+// Shortest form that reads back ("1", "-0.1"), for messages.
+std::string Number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
+
+}  // namespace
 
 Status KeyFrameDecisionOptions::Validate() const {
   if (min_frames < 0) return Status::InvalidArgument("keyframes.min_frames: expected >= 0, got " + std::to_string(min_frames));
@@ -12,6 +23,18 @@ Status KeyFrameDecisionOptions::Validate() const {
   }
   if (!(ref_ratio > 0 && ref_ratio <= 1)) {
     return Status::InvalidArgument("keyframes.ref_ratio: expected in (0, 1], got " + std::to_string(ref_ratio));
+  }
+  if (!(still_baseline_ratio >= 0 && still_baseline_ratio < 1)) {
+    return Status::InvalidArgument("keyframes.still_baseline_ratio: expected in [0, 1) (0: off), got " +
+                                   Number(still_baseline_ratio));
+  }
+  if (!(still_max_rotation_deg >= 0)) {
+    return Status::InvalidArgument("keyframes.still_max_rotation_deg: expected >= 0, got " +
+                                   Number(still_max_rotation_deg));
+  }
+  if (still_min_inliers < 0) {
+    return Status::InvalidArgument("keyframes.still_min_inliers: expected >= 0, got " +
+                                   std::to_string(still_min_inliers));
   }
   if (min_inliers < 0) {
     return Status::InvalidArgument("keyframes.min_inliers: expected >= 0, got " + std::to_string(min_inliers));
@@ -27,6 +50,7 @@ KeyFrameVerdict KeyFrameDecision::Decide(const KeyFrameInputs& in) const {
   const bool c1b = since >= options_.min_frames && in.mapping_idle;
   const bool c2 = in.inliers < options_.ref_ratio * ref_points && in.inliers > options_.min_inliers;
   if (!((c1a || c1b) && c2)) return KeyFrameVerdict::kNo;
+  if (StandingStill(in)) return KeyFrameVerdict::kStandingStill;
   return in.mapping_idle ? KeyFrameVerdict::kInsert : KeyFrameVerdict::kWantedButMappingBusy;
 }
 

@@ -137,6 +137,7 @@ void Tracker::Initialize(FrameResult* result) {
   result->timings.matching_ms = timings.matching_ms;
   result->timings.pose_ms += timings.solve_ms;
   if (step != InitStep::kMapMade) return;
+  result->init_solve = initializer_.last_solve();
 
   const map::KeyFrameId kf2_id = message.kf2->id;
   const SteadyClock::time_point ts = SteadyClock::now();
@@ -149,7 +150,7 @@ void Tracker::Initialize(FrameResult* result) {
   if (slot < 0) return;  // mapping found too few points after the initial BA and dropped the map
 
   const map::SnapshotKeyFrame& kf = snapshot->keyframes[slot];
-  keyframes_.KeyFrameMade(current_.index, kf.id);
+  keyframes_.KeyFrameMade(current_.index, kf.id, kf.T_c_w);
   // Keyframe 2's covariance, for the keyframe entropies (the uncertainty of xi_1:2): a pose-only solve against
   // the initial map, as every later keyframe has. Its pose and outlier classification are dropped (the frame
   // keeps the initial BA's), so tracking proceeds as without it. Keyframe 1, the map's origin, has none.
@@ -293,11 +294,12 @@ void Tracker::MaybeInsertKeyFrame(FrameResult* result) {
   const map::LocalMapSnapshot& snapshot = *local_map_.snapshot();
   const KeyFrameChoice choice =
       keyframes_.Decide(current_, snapshot.keyframes[ref_slot], snapshot.map_keyframes, result->matches,
-                        mapping_.AcceptsKeyFrames(), result->entropy.alpha, state_.last_recovery_frame());
+                        mapping_.AcceptsKeyFrames(), result->entropy.alpha, state_.last_recovery_frame(),
+                        keyframes_.MotionSince(current_, snapshot));
   result->entropy_effect = choice.entropy;
   if (choice.verdict == KeyFrameVerdict::kWantedButMappingBusy) mapping_.InterruptBundleAdjustment();
+  result->keyframe_refused_standing_still = choice.verdict == KeyFrameVerdict::kStandingStill;
   if (choice.verdict != KeyFrameVerdict::kInsert) return;
-
   map::NewKeyFrameMessage message = keyframes_.Insert(state_.map_id(), current_, snapshot, &keyframe_ids_);
   local_map_.TakeVisibility(&message.visibility);
   const SteadyClock::time_point ts = SteadyClock::now();

@@ -107,7 +107,10 @@ struct FrameResult {
   SE3d T_c_w;
   int map_id = 0;
   bool keyframe = false;
+  bool keyframe_refused_standing_still = false;  // ORB-SLAM's rules wanted one, the camera had not moved
   bool initialized_here = false;  // this frame completed initialisation
+  // A two-view solve made a map on this frame (sent to mapping; initialized_here tells whether mapping kept it).
+  std::optional<InitSolve> init_solve;
   bool recovered_here = false;    // tracking came back from lost on this frame without a reset
   bool reset_here = false;        // the map was given up on this frame
   int saliency_age = -1;          // frames between this frame and the map its weights came from; -1: no map

@@ -1,5 +1,6 @@
 #include "runtime/tracking/two_view_initializer.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "runtime/core/stopwatch.h"
@@ -50,6 +51,23 @@ InitStep TwoViewInitializer::Add(const TrackedFrame& frame, int map_id, KeyFrame
   // An error here means inconsistent inputs, which tracking does not produce; treat it as a failed attempt.
   if (!two_view.ok() || two_view->model == geometry::TwoViewModel::kNone) return InitStep::kSolveFailed;
 
+  last_solve_.reference_index = reference_.index;
+  last_solve_.model = two_view->model;
+  const double scores = two_view->score_h + two_view->score_f;
+  last_solve_.h_ratio = scores > 0 ? two_view->score_h / scores : 0;
+  last_solve_.parallax_deg = two_view->parallax_deg;
+  last_solve_.matches = matches;
+  last_solve_.triangulated = two_view->num_triangulated;
+  depths_.clear();
+  for (std::size_t m = 0; m < two_view_matches_.size(); ++m) {
+    if (two_view->triangulated[m]) depths_.push_back(two_view->points_c1[m].z());
+  }
+  last_solve_.depth_spread = 0;
+  if (depths_.size() >= 2) {
+    std::sort(depths_.begin(), depths_.end());
+    const double lo = depths_[depths_.size() / 10], hi = depths_[depths_.size() * 9 / 10];
+    last_solve_.depth_spread = lo > 0 ? hi / lo : 0;
+  }
   message->map_id = map_id;
   message->kf1 = MakeKeyFrameData(reference_, ids->Next());
   message->kf2 = MakeKeyFrameData(frame, ids->Next());

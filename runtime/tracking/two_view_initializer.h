@@ -43,6 +43,17 @@ struct InitTimings {
   double solve_ms = 0;
 };
 
+// The two-view solve that made a map (kMapMade), for stats.json: what it was made from.
+struct InitSolve {
+  std::int64_t reference_index = -1;  // the reference frame (keyframe 1)
+  geometry::TwoViewModel model = geometry::TwoViewModel::kNone;
+  double h_ratio = 0;       // S_H / (S_H + S_F)
+  double parallax_deg = 0;  // the reconstruction's (two_view.h)
+  int matches = 0;          // level-0 matches to the reference
+  int triangulated = 0;
+  double depth_spread = 0;  // of the triangulated points: 90th / 10th percentile of their depth in camera 1
+};
+
 class TwoViewInitializer {
  public:
   TwoViewInitializer(const TwoViewInitializerOptions& options, const Eigen::Matrix3d& K,
@@ -51,6 +62,8 @@ class TwoViewInitializer {
   // Feeds one frame of map `map_id` (see above). On kMapMade *message is the new map and ids has given two ids.
   InitStep Add(const TrackedFrame& frame, int map_id, KeyFrameIds* ids, map::InitialMapMessage* message,
                InitTimings* timings);
+  // The solve of the last kMapMade.
+  const InitSolve& last_solve() const { return last_solve_; }
   // Drops the reference (a reset).
   void Restart() { has_reference_ = false; }
   bool has_reference() const { return has_reference_; }
@@ -65,6 +78,8 @@ class TwoViewInitializer {
   std::vector<Eigen::Vector2d> prev_matched_;  // per reference keypoint: where it was last matched
   std::vector<int> matches_;                   // per reference keypoint: its keypoint in the frame, or -1
   std::vector<geometry::TwoViewMatch> two_view_matches_;
+  std::vector<double> depths_;
+  InitSolve last_solve_;
 };
 
 }  // namespace attslam::tracking

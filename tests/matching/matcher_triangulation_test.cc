@@ -169,6 +169,46 @@ TEST(SearchForTriangulation, FindsTruePairsAndRejectsDecoysOffTheEpipolarLine) {
   }
 }
 
+TEST(SearchForTriangulation, TheRatioTestRefusesATwinOnTheEpipolarLine) {
+  // Sideways motion: epipolar lines are horizontal. A keypoint of image 1 has its true match in image 2 and, 60 px
+  // along the same line, a twin (a repeated texture: one bit further in descriptor space). Without the ratio test
+  // the nearer descriptor wins and a point is made at whichever depth it gives; with it, the pair is ambiguous. A
+  // second detection of the same corner 2 px away (another level) is not a twin and does not count.
+  const Eigen::Matrix3d K = Intrinsics();
+  const Eigen::Vector3d t21(-0.3, 0.0, 0.0);
+  const Eigen::Matrix3d F21 = Fundamental(Eigen::Matrix3d::Identity(), t21);
+  std::mt19937 rng(5);
+  const Descriptor d = RandomDescriptor(rng);
+  frontend::FrameFeatures f1, f2;
+  const Eigen::Vector2d x1(300.0, 200.0);
+  AddKeypoint(&f1, x1, 0, 10.0f, d);
+  const Eigen::Vector2d x2 = (K * (4.0 * K.inverse() * x1.homogeneous() + t21)).hnormalized();
+  AddKeypoint(&f2, x2, 0, 10.0f, FlipBits(d, 4, rng));                          // 0: the match, 4 bits off
+  AddKeypoint(&f2, x2 + Eigen::Vector2d(60.0, 0.0), 0, 10.0f, FlipBits(d, 5, rng));  // 1: the twin, 5 bits off
+  BuildGrid(&f1);
+  BuildGrid(&f2);
+  const frontend::ScalePyramid pyramid = frontend::ScalePyramid::Make(8, 1.2);
+  const std::vector<std::uint8_t> use1 = {1}, use2 = {1, 1};
+  Matcher matcher = MakeMatcher();
+  std::vector<std::pair<int, int>> pairs;
+  EXPECT_EQ(matcher.SearchForTriangulation(f1, f2, F21, nullptr, pyramid, use1, use2, &pairs, 1.0), 1);
+  EXPECT_EQ(pairs, (std::vector<std::pair<int, int>>{{0, 0}}));
+  pairs.clear();
+  EXPECT_EQ(matcher.SearchForTriangulation(f1, f2, F21, nullptr, pyramid, use1, use2, &pairs, 0.8), 0);  // 4 >= 0.8 * 5
+  // A twin 20 bits off is no rival: 4 < 0.8 * 20.
+  frontend::FrameFeatures g2;
+  AddKeypoint(&g2, x2, 0, 10.0f, FlipBits(d, 4, rng));
+  AddKeypoint(&g2, x2 + Eigen::Vector2d(60.0, 0.0), 0, 10.0f, FlipBits(d, 20, rng));
+  // The same corner found again 2 px away at level 1, as close in descriptor space: the same feature, ignored.
+  AddKeypoint(&g2, x2 + Eigen::Vector2d(2.0, 0.0), 1, 10.0f, FlipBits(d, 4, rng));
+  BuildGrid(&g2);
+  const std::vector<std::uint8_t> use3 = {1, 1, 1};
+  pairs.clear();
+  EXPECT_EQ(matcher.SearchForTriangulation(f1, g2, F21, nullptr, pyramid, use1, use3, &pairs, 0.8), 1);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_NE(pairs[0].second, 1);
+}
+
 TEST(SearchForTriangulation, RejectsKeypointsNearTheEpipole) {
   // Forward motion: the epipole is the principal point. A point 4 px from it in image 1 lands ~4.4 px from it in
   // image 2, inside 10 px; one far off-centre is kept.

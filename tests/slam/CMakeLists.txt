@@ -22,23 +22,27 @@ attslam_add_test(test_slam_saliency_stage SOURCES saliency_stage_test.cc LIBS at
 # updates them in a commit of its own that gives the reason. Values: trajectory.txt;keyframes.txt;stats.json.
 # History: stats.json digests changed when stats.json gained "saliency": {source, floor} (trajectories and
 # keyframes identical to the pre-refactor commit 9f634e0), and again when it gained frames_skipped, skipped and loops
-# (--skip-bad-frames, --loop; trajectories and keyframes unchanged).
+# (--skip-bad-frames, --loop; trajectories and keyframes unchanged). Trajectories and keyframes changed with the
+# stand-still keyframe rule, the ratio test of the triangulation search and its 3 % baseline (issue 15: the scale
+# jumps on repeated textures); with those three set to ORB-SLAM's values the old trajectory and keyframe digests
+# came out again, so nothing else moved. stats.json then also gained ate.window_scale, ate_per_map, ate_all_maps,
+# initializations and keyframes_refused_standing_still.
 set(digest_script ${CMAKE_CURRENT_SOURCE_DIR}/run_digest.cmake)
 set(digest_common -DATTSLAM=$<TARGET_FILE:attslam> -DDATA_DEFAULT=${ATTSLAM_SHARED_DATA})
 add_test(NAME slam.digest.builtin_default
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_default
-    "-DEXPECTED=7b807c12b0278b48013178e0352dd4f7a2fac5d1036ca20bd0475843c60045d1;18304dcc21dca48343ab11ad42ed86ee4028c7e422b6416ce8e8d7ab86d63a1f;069f5fe8f2cd4d2ffc45209024cc969261bd1ce4bda41ec617081ac4516913cf"
+    "-DEXPECTED=db19762592e4901d84f0a1ac38ed88bfb85537449c8e72a7f924cff2520b8ed0;471de6fda1e992425d41692edc69a1ac01fa3ccf1220e90ef7a6374b30ed1e58;642ba5d8c2b4287f0ffcfe6314601cc2fbf8b199339d5c0f0e9ac09972943370"
     -P ${digest_script})
 add_test(NAME slam.digest.euroc_v1_01_micro
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_micro
     -DDATA_SEQUENCE=euroc/V1_01_micro
-    "-DEXPECTED=7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;29232d7f90bdc64750cbbe431d93d7d2ea03afaf4253ed6b80b796af425060f3"
+    "-DEXPECTED=7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;ccee1059153282071a51f9d870aa1144f4ebeec2abdf0feea3433f9274b5e239"
     -P ${digest_script})
 # 600 frames (30 s) of V1_01_easy from the shared renderer, seed 1, fountain textures; rendered once per build tree.
 add_test(NAME slam.digest.shared_renderer_v1_01_600
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_v1_01_600
     -DRENDER_GT=euroc_gt/V1_01_easy.txt "-DRENDER_ARGS=--seed;1;--duration-s;30"
-    "-DEXPECTED=75940177431710bb19a86f333b570b46e48be1cc459968543e6aa5c8719374ff;bf549b6af1037e679f3c043153959b7f77f336b891ecac949d0112b7218365a9;ff8852511b213f58370b9c128c06559282a88ca30c64d0051a97446737060a68"
+    "-DEXPECTED=92e9bff55159ae82dcb7279272381f3cc601dd2c94c8604e14166c914c6b3636;6555e339d4548829c685c03bda0c82d5b2363d2aa4f0a46e69869ad906f36556;9e3c77b2b65a81ff20fb97569593cb6ceaf86a086c5ff92a85c34d48915b55a2"
     -P ${digest_script})
 set_tests_properties(slam.digest.builtin_default slam.digest.euroc_v1_01_micro slam.digest.shared_renderer_v1_01_600
   PROPERTIES LABELS integration SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 1200)

@@ -244,7 +244,7 @@ class InserterWithEntropy : public ::testing::Test {
 
 TEST_F(InserterWithEntropy, OffIsORBSLAMsRulesWhateverAlphaIs) {
   KeyFrameInserter k(KeyFrameDecisionOptions{}, Mode(EntropyMode::kOff));
-  k.KeyFrameMade(100, 7);
+  k.KeyFrameMade(100, 7, SE3d());
   EXPECT_EQ(Decide(k, 101, 40, 1.0).verdict, kInsert);
   EXPECT_EQ(Decide(k, 101, 48, 0.1).verdict, kNo);
   EXPECT_EQ(Decide(k, 120, 40, 1.0, /*idle=*/false).verdict, kBusy);
@@ -252,14 +252,14 @@ TEST_F(InserterWithEntropy, OffIsORBSLAMsRulesWhateverAlphaIs) {
 
 TEST_F(InserterWithEntropy, VetoAndTriggerActOnTheVerdictOfORBSLAMsRules) {
   KeyFrameInserter veto(KeyFrameDecisionOptions{}, Mode(EntropyMode::kVeto));
-  veto.KeyFrameMade(100, 7);
+  veto.KeyFrameMade(100, 7, SE3d());
   KeyFrameChoice c = Decide(veto, 101, 40, 1.0);
   EXPECT_EQ(c.verdict, kNo);
   EXPECT_EQ(c.entropy, EntropyEffect::kVetoed);
   EXPECT_EQ(Decide(veto, 105, 40, 0.714162022).verdict, kInsert);
 
   KeyFrameInserter trigger(KeyFrameDecisionOptions{}, Mode(EntropyMode::kTrigger));
-  trigger.KeyFrameMade(100, 7);
+  trigger.KeyFrameMade(100, 7, SE3d());
   c = Decide(trigger, 105, 48, 0.714162022);  // c2 fails: ORB-SLAM says no
   EXPECT_EQ(c.verdict, kInsert);
   EXPECT_EQ(c.entropy, EntropyEffect::kTriggered);
@@ -272,7 +272,7 @@ TEST_F(InserterWithEntropy, VetoAndTriggerActOnTheVerdictOfORBSLAMsRules) {
 
 TEST_F(InserterWithEntropy, ObserveEntropyFollowsKeyFramesAndTheMapReset) {
   KeyFrameInserter k(KeyFrameDecisionOptions{}, Mode(EntropyMode::kVeto));
-  k.KeyFrameMade(100, 7);
+  k.KeyFrameMade(100, 7, SE3d());
   EXPECT_EQ(*k.ObserveEntropy(101, Solve(-80)).alpha, 1.0);
   EXPECT_NEAR(*k.ObserveEntropy(102, Solve(-74)).alpha, 0.904720674, kTol);
   k.MapReset();

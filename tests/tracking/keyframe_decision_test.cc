@@ -67,6 +67,41 @@ TEST(KeyFrameDecision, C1bMinFramesSinceTheLastKeyFrameWithMappingIdle) {
   EXPECT_EQ(orb.Decide(in), KeyFrameVerdict::kNo);  // neither c1a (1 < 20) nor c1b (busy)
 }
 
+TEST(KeyFrameDecision, NoKeyFrameWhileTheCameraNeitherMovesNorTurns) {
+  KeyFrameDecisionOptions o = Options();
+  o.still_baseline_ratio = 0.01;
+  o.still_max_rotation_deg = 5.0;
+  o.still_min_inliers = 20;  // Passing() has 30 inliers
+  const KeyFrameDecision d(o);
+  KeyFrameInputs in = Passing();
+  EXPECT_EQ(d.Decide(in), KeyFrameVerdict::kInsert);  // motion unknown: the rule abstains
+  in.motion = MotionSinceKeyFrame{0.005, 1.0};
+  EXPECT_EQ(d.Decide(in), KeyFrameVerdict::kStandingStill);
+  EXPECT_FALSE(d.MayInsert(in));  // nor may the entropy criterion add one
+  in.motion = MotionSinceKeyFrame{0.01, 1.0};  // moved 1 % of the median depth: not standing still
+  EXPECT_EQ(d.Decide(in), KeyFrameVerdict::kInsert);
+  EXPECT_TRUE(d.MayInsert(in));
+  in.motion = MotionSinceKeyFrame{0.0, 5.0};  // turned 5 degrees on the spot
+  EXPECT_EQ(d.Decide(in), KeyFrameVerdict::kInsert);
+  // Weak tracking: below still_min_inliers a keyframe is made even standing still.
+  in.motion = MotionSinceKeyFrame{0.0, 0.0};
+  in.inliers = 19;
+  EXPECT_EQ(d.Decide(in), KeyFrameVerdict::kInsert);
+  // A busy mapper is not interrupted for a keyframe the rule refuses.
+  in.inliers = 30;
+  in.mapping_idle = false;
+  in.last_keyframe_frame = in.frame_index - 20;
+  EXPECT_EQ(d.Decide(in), KeyFrameVerdict::kStandingStill);
+  // ORB-SLAM's rules first: nothing wanted, nothing refused.
+  in.mapping_idle = true;
+  in.inliers = 60;  // c2 fails (not below 0.5 * 100)
+  EXPECT_EQ(d.Decide(in), KeyFrameVerdict::kNo);
+  // Off (ratio 0): ORB-SLAM's verdict.
+  o.still_baseline_ratio = 0;
+  in.inliers = 30;
+  EXPECT_EQ(KeyFrameDecision(o).Decide(in), KeyFrameVerdict::kInsert);
+}
+
 TEST(KeyFrameDecision, C2TrackingWeakerThanTheReferenceButNotLost) {
   const KeyFrameDecision d(Options());
   KeyFrameInputs in = Passing();  // reference: 100 points with >= 3 observers, ratio 0.5
@@ -220,6 +255,10 @@ TEST(KeyFrameDecisionOptions, RejectsEachBadFieldNamingItAndTheValue) {
   add("ref_ratio", "1.5", [](KeyFrameDecisionOptions& o) { o.ref_ratio = 1.5; });
   add("ref_ratio", "nan", [](KeyFrameDecisionOptions& o) { o.ref_ratio = std::numeric_limits<double>::quiet_NaN(); });
   add("min_inliers", "-3", [](KeyFrameDecisionOptions& o) { o.min_inliers = -3; });
+  add("still_baseline_ratio", "1", [](KeyFrameDecisionOptions& o) { o.still_baseline_ratio = 1.0; });
+  add("still_baseline_ratio", "-0.1", [](KeyFrameDecisionOptions& o) { o.still_baseline_ratio = -0.1; });
+  add("still_max_rotation_deg", "-1", [](KeyFrameDecisionOptions& o) { o.still_max_rotation_deg = -1; });
+  add("still_min_inliers", "-1", [](KeyFrameDecisionOptions& o) { o.still_min_inliers = -1; });
   for (const Case& c : cases) {
     const Status s = c.options.Validate();
     EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << c.field << " = " << c.value;

@@ -41,7 +41,7 @@ TEST(KeyFrameInserter, TheReferenceIsFoundByIdOrElseTheNewestKeyFrameStandsIn) {
 TEST(KeyFrameInserter, DecideSeesTheFrameTheReferenceAndTheMapping) {
   KeyFrameDecisionOptions o;  // ORB-SLAM: max_frames 20, ref_ratio 0.9, min_inliers 15
   KeyFrameInserter k(o);
-  k.KeyFrameMade(/*frame_index=*/100, /*id=*/7);
+  k.KeyFrameMade(/*frame_index=*/100, /*id=*/7, SE3d());
   EXPECT_EQ(k.last_keyframe_frame(), 100);
   EXPECT_EQ(k.reference(), 7);
   map::SnapshotKeyFrame ref;
@@ -98,6 +98,69 @@ TEST(KeyFrameInserter, InsertBuildsTheMessageAndTheNewKeyFrameBecomesTheReferenc
   EXPECT_TRUE(m.visibility.empty());  // the caller adds the local map's counts
   EXPECT_EQ(k.reference(), 2);
   EXPECT_EQ(k.last_keyframe_frame(), 42);
+}
+
+// MotionSince: the baseline from the last keyframe made over the median depth of the frame's matched points, and
+// the rotation between the two views.
+TEST(KeyFrameInserter, MotionSinceTheLastKeyFrameIsBaselineOverMedianDepthAndRotation) {
+  // Points straight ahead of the world origin at depths 4, 10 and 30 (median 10).
+  SnapshotBuilder b(/*map_id=*/1);
+  b.AddKeyFrame(1, SE3d());
+  const int p4 = b.AddPoint(1, {0, 0, 4}), p10 = b.AddPoint(2, {0, 0, 10}), p30 = b.AddPoint(3, {0, 0, 30});
+  const auto snap = b.Build();
+  KeyFrameInserter k(KeyFrameDecisionOptions{});
+  TrackedFrame f;
+  f.point_slot = {p4, -1, p10, p30};
+  EXPECT_FALSE(k.MotionSince(f, *snap).has_value());  // no keyframe made yet
+  k.KeyFrameMade(100, 1, SE3d());
+
+  // The camera centre 0.05 to the side (T_c_w translation -0.05 x): baseline 0.05, median depth 10.
+  f.T_c_w = SE3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-0.05, 0, 0));
+  std::optional<MotionSinceKeyFrame> m = k.MotionSince(f, *snap);
+  ASSERT_TRUE(m.has_value());
+  EXPECT_NEAR(m->baseline_depth_ratio, 0.005, 1e-12);
+  EXPECT_NEAR(m->rotation_deg, 0.0, 1e-12);
+
+  // Turned 10 degrees about the vertical axis at the same centre: no baseline, 10 degrees; the depths are now
+  // taken along the turned optical axis (cos 10 deg of each), so the ratio stays 0.
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(10.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()));
+  f.T_c_w = SE3d(q, Eigen::Vector3d::Zero());
+  m = k.MotionSince(f, *snap);
+  ASSERT_TRUE(m.has_value());
+  EXPECT_NEAR(m->baseline_depth_ratio, 0.0, 1e-12);
+  EXPECT_NEAR(m->rotation_deg, 10.0, 1e-9);
+
+  // Points behind the camera do not count; none left in front: unknown.
+  f.T_c_w = SE3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, -50));
+  EXPECT_FALSE(k.MotionSince(f, *snap).has_value());
+  f.T_c_w = SE3d();
+  f.point_slot.assign(4, -1);  // nothing matched
+  EXPECT_FALSE(k.MotionSince(f, *snap).has_value());
+  // A map reset forgets the keyframe.
+  f.point_slot = {p4, -1, p10, p30};
+  k.MapReset();
+  EXPECT_FALSE(k.MotionSince(f, *snap).has_value());
+}
+
+// Insert remembers the new keyframe's pose: the next frame's motion is measured from it.
+TEST(KeyFrameInserter, InsertMovesTheOriginOfTheMotion) {
+  SnapshotBuilder b(/*map_id=*/1);
+  b.AddKeyFrame(1, SE3d());
+  const int p = b.AddPoint(1, {0, 0, 10});
+  const auto snap = b.Build();
+  KeyFrameInserter k(KeyFrameDecisionOptions{});
+  k.KeyFrameMade(100, 1, SE3d());
+  KeyFrameIds ids;
+  TrackedFrame f;
+  f.index = 120;
+  f.point_slot = {p};
+  f.T_c_w = SE3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-1, 0, 0));
+  f.weights = {1.0f};
+  f.features.keypoints.resize(1);
+  f.features.undistorted.resize(1);
+  k.Insert(1, f, *snap, &ids);
+  ASSERT_TRUE(k.MotionSince(f, *snap).has_value());
+  EXPECT_NEAR(k.MotionSince(f, *snap)->baseline_depth_ratio, 0.0, 1e-12);
 }
 
 }  // namespace
