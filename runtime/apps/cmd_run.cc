@@ -69,7 +69,8 @@ CommandText RunCommandText() {
   t.description =
       "Tracks every frame of a EuRoC ASL (mav0/cam0) or TUM RGB-D folder and maps it: ORB features, two-view\n"
       "initialisation, motion-model / reference-keyframe / local-map tracking, local mapping with weighted local\n"
-      "BA. Without SEQUENCE_DIR it renders the built-in synthetic flight into OUT/sequence first and runs on it.\n"
+      "BA. Without SEQUENCE_DIR it renders the built-in synthetic flight into OUT/sequence first and runs on it\n"
+      "(attslam synth --realistic: repeated textures, exposure steps, blur, noise, a hand-held start).\n"
       "Writes OUT/trajectory.txt (TUM, camera frame, every tracked frame), OUT/keyframes.txt, OUT/frames.csv\n"
       "(per-frame state, stage times, pose entropy H and entropy ratio alpha), OUT/keyframe_entropy.csv (each\n"
       "keyframe's pose covariance log-determinant and entropy) and OUT/stats.json (counts, tracking-time\n"
@@ -195,6 +196,10 @@ int RunRun(const std::vector<std::string>& argv) {
     so.out = o.out / "sequence";
     so.overwrite = true;
     so.seed = o.seed + 1;
+    // The realistic flight: repeated textures, exposure steps, motion blur, noise, a hand-held start.
+    so.realistic = true;
+    so.noise_sigma = synth::kRealisticNoiseSigma;
+    so.blur_ms = synth::kRealisticBlurMs;
     if (o.max_frames >= 0) so.duration_s = static_cast<double>(o.max_frames) / 20.0 + 0.05;
     std::unique_ptr<ProgressBar> bar;
     Result<synth::SynthResult> r = synth::Synthesize(so, [&](std::size_t done, std::size_t total) {

@@ -16,7 +16,7 @@ CommandText SynthCommandText() {
   t.summary = "render a synthetic EuRoC-format sequence with exact ground truth";
   t.usage =
       "attslam synth [--trajectory TUM] [--sensor sensor.yaml] [--out DIR] [--textures DIR] [--seed N] "
-      "[--noise SIGMA] [--blur EXPOSURE_MS] [--start S] [--duration S]";
+      "[--noise SIGMA] [--blur EXPOSURE_MS] [--start S] [--duration S] [--realistic]";
   t.description =
       "Renders 8-bit grey frames at the camera's rate (EuRoC cam0: 752x480, 20 Hz, radial-tangential) along a\n"
       "body-frame trajectory, inside a room with textured boxes and pillars kept clear of the path, and writes the\n"
@@ -59,6 +59,9 @@ int RunSynth(const std::vector<std::string>& argv) {
   app.add_option("--duration", o.duration_s, "render this many seconds (default: to the end)")
       ->type_name("S")
       ->check(ExpectNumber());
+  app.add_flag("--realistic", o.realistic,
+               "repeated procedural textures (bricks, tiles, panels), auto-exposure steps, a hand-held start on the "
+               "built-in trajectory; with noise 3 and blur 6 ms unless --noise / --blur say otherwise");
   app.add_flag("--overwrite", o.overwrite, "replace OUT if it exists");
   app.add_flag("--json", json, "print the summary as JSON");
   if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
@@ -67,6 +70,10 @@ int RunSynth(const std::vector<std::string>& argv) {
     return kExitUsage;
   }
   o.seed = static_cast<std::uint64_t>(seed);
+  if (o.realistic) {
+    if (app.count("--noise") == 0) o.noise_sigma = synth::kRealisticNoiseSigma;
+    if (app.count("--blur") == 0) o.blur_ms = synth::kRealisticBlurMs;
+  }
   if (Status st = o.Validate(); !st.ok()) {
     PrintError("synth", st);
     return kExitUsage;

@@ -7,7 +7,13 @@
 namespace attslam::synth {
 
 struct DefaultTrajectoryOptions {
-  double duration_s = 60.0;
+  double duration_s = 60.0;  // of the flight (after the hand-held start, when there is one)
+  // A start as EuRoC's MH sequences have one: the camera shaken in the hand for hand_held_s seconds around the
+  // flight's first pose (translations of ~10 cm and turns of a few degrees at 0.5 to 2 Hz, eased in and out), then
+  // standing still there for still_s, then taking off into the flight with a 2 s acceleration from rest. 0: the
+  // flight from the first sample.
+  double hand_held_s = 0.0;
+  double still_s = 0.0;
   double rate_hz = 200.0;                      // as EuRoC's Vicon ground truth
   TimestampNs t0_ns = 1'400'000'000'000'000'000;  // an EuRoC-like epoch, so stamps look like the real ones
 };
@@ -25,5 +31,7 @@ Trajectory DefaultTrajectory(const SE3d& T_b_c, const DefaultTrajectoryOptions& 
 
 // The camera pose of the default flight at time t (seconds from its start).
 SE3d DefaultCameraPose(double t_s);
+// The camera pose at t of the whole trajectory `options` describe (hand-held start, stand-still, flight).
+SE3d DefaultCameraPose(double t_s, const DefaultTrajectoryOptions& options);
 
 }  // namespace attslam::synth

@@ -53,6 +53,10 @@ Status PhotometricOptions::Validate() const {
     return Status::InvalidArgument("brightness_amplitude: must be in [0, 1)");
   }
   if (!(brightness_period_s > 0)) return Status::InvalidArgument("brightness_period_s: must be > 0");
+  if (!(exposure_step_amplitude >= 0 && exposure_step_amplitude < 1)) {
+    return Status::InvalidArgument("exposure_step_amplitude: must be in [0, 1)");
+  }
+  if (!(exposure_step_s > 0.5)) return Status::InvalidArgument("exposure_step_s: must be > 0.5 s");
   return Status::Ok();
 }
 
@@ -153,6 +157,31 @@ void Renderer::RenderRadiance(const Scene& scene, const SE3d& T_w_c, cv::Mat* ou
   Accumulate(scene, T_w_c, 1.0f, out_f32);
 }
 
+double Renderer::ExposureGain(double t_s) const {
+  double gain = 1.0 + options_.brightness_amplitude * std::sin(6.283185307179586 * t_s / options_.brightness_period_s);
+  if (options_.exposure_step_amplitude <= 0 || t_s <= 0) return gain;
+  // Segment k covers [k T, (k + 1) T); its step happens at a seeded moment inside it and multiplies the level by a
+  // seeded factor. The level at t is the product of the factors of the steps before it, the last one eased in.
+  const double T = options_.exposure_step_s;
+  const double a = options_.exposure_step_amplitude;
+  auto uniform = [this](std::uint64_t k, std::uint64_t salt) {
+    return static_cast<double>(SplitMix64(options_.seed * 0x100000001B3ull + k * 2 + salt) >> 11) * 0x1.0p-53;
+  };
+  double level = 1.0;
+  const auto segments = static_cast<std::uint64_t>(t_s / T);
+  for (std::uint64_t k = 0; k <= segments; ++k) {
+    const double at = (static_cast<double>(k) + 0.2 + 0.6 * uniform(k, 0)) * T;
+    if (at >= t_s) break;
+    const double u = uniform(k, 1);
+    // Darker and brighter equally likely, symmetric in log: 1 / (1 + x) or 1 + x with x uniform in [0, a].
+    const double factor = u < 0.5 ? 1.0 / (1.0 + a * (1.0 - 2.0 * u)) : 1.0 + a * (2.0 * u - 1.0);
+    constexpr double kEase = 0.3;  // s
+    const double w = std::min(1.0, (t_s - at) / kEase);
+    level *= 1.0 + (factor - 1.0) * (w * w * (3.0 - 2.0 * w));  // smoothstep
+  }
+  return gain * level;
+}
+
 void Renderer::Render(const Scene& scene, const std::vector<SE3d>& T_w_c_samples, double t_s,
                       std::uint64_t frame_index, cv::Mat* out) {
   ATTSLAM_CHECK(!T_w_c_samples.empty());
@@ -162,8 +191,7 @@ void Renderer::Render(const Scene& scene, const std::vector<SE3d>& T_w_c_samples
   const float w = 1.0f / static_cast<float>(T_w_c_samples.size());
   for (const SE3d& T : T_w_c_samples) Accumulate(scene, T, w, &acc);
 
-  const float gain = static_cast<float>(
-      1.0 + options_.brightness_amplitude * std::sin(6.283185307179586 * t_s / options_.brightness_period_s));
+  const float gain = static_cast<float>(ExposureGain(t_s));
   const float sigma = static_cast<float>(options_.noise_sigma);
   const std::uint64_t frame_key = SplitMix64(options_.seed ^ SplitMix64(frame_index + 1));
   out->create(height_, width_, CV_8UC1);

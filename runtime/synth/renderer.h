@@ -28,6 +28,11 @@ struct PhotometricOptions {
   double vignetting = 0.1;             // relative darkening at the image corners (0 = none)
   double brightness_amplitude = 0.15;  // relative exposure change, a slow sinusoid over time
   double brightness_period_s = 23.0;
+  // Auto-exposure steps: every exposure_step_s seconds on average the exposure jumps by a factor drawn from
+  // [1 / (1 + a), 1 + a] (a = exposure_step_amplitude), eased in over 0.3 s, as a camera reacts to a window or a
+  // lamp coming into view. 0: none.
+  double exposure_step_amplitude = 0.0;
+  double exposure_step_s = 6.0;
   std::uint64_t seed = 1;
 
   Status Validate() const;
@@ -45,6 +50,9 @@ class Renderer {
 
   // Radiance without the photometric chain (0..255 floats), for geometry tests.
   void RenderRadiance(const Scene& scene, const SE3d& T_w_c, cv::Mat* out_f32) const;
+
+  // The exposure gain at time t_s: the slow sinusoid times the auto-exposure steps (deterministic for the seed).
+  double ExposureGain(double t_s) const;
 
   int width() const { return width_; }
   int height() const { return height_; }

@@ -83,10 +83,18 @@ Result<FramePlan> PlanFrames(const Trajectory& T_w_b, const CameraCalibration& c
 }
 
 Result<std::vector<MipTexture>> MakeTextures(const std::optional<std::filesystem::path>& dir, int size,
-                                             std::uint64_t seed, int count) {
+                                             std::uint64_t seed, int count, bool repeated) {
   std::vector<cv::Mat> images;
   if (dir) {
     ATTSLAM_ASSIGN_OR_RETURN(images, LoadPhotoTextures(*dir, size));
+  } else if (repeated) {
+    // At 256 texels per metre (the scene's default) a 1024-texel texture spans 4 m: units of 50 cm and 1 m,
+    // as bricks, tiles and panels come.
+    const RepeatedPattern patterns[] = {RepeatedPattern::kBricks, RepeatedPattern::kTiles, RepeatedPattern::kPanels};
+    for (int i = 0; i < 6; ++i) {
+      images.push_back(GenerateRepeatedTexture(size, patterns[i % 3], i < 3 ? 8 : 4, seed * 7919 + 100 + i));
+    }
+    for (int i = 0; i < 2; ++i) images.push_back(GenerateProceduralTexture(size, seed * 7919 + i));
   } else {
     for (int i = 0; i < count; ++i) images.push_back(GenerateProceduralTexture(size, seed * 7919 + i));
   }
@@ -111,7 +119,12 @@ Result<SynthResult> Synthesize(const SynthOptions& options, const SynthProgressF
   if (options.trajectory) {
     ATTSLAM_ASSIGN_OR_RETURN(traj, io::ReadTumTrajectory(*options.trajectory, "body"));
   } else {
-    traj = DefaultTrajectory(calib.T_b_c);
+    DefaultTrajectoryOptions trajectory_options;
+    if (options.realistic) {
+      trajectory_options.hand_held_s = kRealisticHandHeldS;
+      trajectory_options.still_s = kRealisticStillS;
+    }
+    traj = DefaultTrajectory(calib.T_b_c, trajectory_options);
   }
   ATTSLAM_ASSIGN_OR_RETURN(FramePlan plan, PlanFrames(traj, calib, options.start_s, options.duration_s, options.blur_ms));
 
@@ -120,15 +133,25 @@ Result<SynthResult> Synthesize(const SynthOptions& options, const SynthProgressF
     for (const SE3d& T : samples) positions.push_back(T.translation());
   }
   ATTSLAM_ASSIGN_OR_RETURN(std::vector<MipTexture> textures,
-                           MakeTextures(options.textures, options.texture_size, options.seed));
+                           MakeTextures(options.textures, options.texture_size, options.seed, 6, options.realistic));
   SceneOptions scene_options = options.scene;
   scene_options.seed = options.seed;
+  if (options.realistic) {
+    // A hall rather than a small room: walls far beyond the path, a high ceiling and few obstacles, so most of
+    // what the camera sees is 5 to 15 m away (as in EuRoC's machine hall) and parallax comes slowly.
+    scene_options.wall_margin_m = kRealisticWallMarginM;
+    scene_options.ceiling_margin_m = kRealisticCeilingMarginM;
+    scene_options.obstacles_per_m2 = kRealisticObstaclesPerM2;
+  }
   Result<Scene> scene = Scene::BuildRoom(positions, std::move(textures), scene_options);
   if (!scene.ok()) return scene.status().WithContext(traj.source.empty() ? "trajectory" : traj.source);
 
   PhotometricOptions photometric = options.photometric;
   photometric.noise_sigma = options.noise_sigma;
   photometric.seed = options.seed;
+  if (options.realistic && photometric.exposure_step_amplitude == 0) {
+    photometric.exposure_step_amplitude = kRealisticExposureStep;
+  }
   ATTSLAM_ASSIGN_OR_RETURN(Renderer renderer, Renderer::Create(camera, photometric));
 
   io::EurocWriterOptions writer_options;

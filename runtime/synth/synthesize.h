@@ -31,12 +31,28 @@ struct SynthOptions {
   double start_s = 0.0;       // offset into the trajectory
   std::optional<double> duration_s;  // to the end of the trajectory when absent
   bool overwrite = false;
+  // A scene as a user's first flight meets it (`attslam synth --realistic`, and the built-in sequence of
+  // `attslam run`): procedural repeated textures (bricks, tiles, panels; where monocular SLAM mismatches), auto-
+  // exposure steps on top of the slow brightness change, a hall (far walls, high ceiling, few obstacles) instead of
+  // a room, and, on the built-in trajectory, a hand-held start
+  // (RealisticHandHeldS of shaking, RealisticStillS standing still, then the take-off). Noise and blur stay as set:
+  // the CLI's realistic defaults are kRealisticNoiseSigma and kRealisticBlurMs.
+  bool realistic = false;
   int texture_size = 1024;    // texels, power of two
   SceneOptions scene;
   PhotometricOptions photometric;  // noise_sigma and seed are taken from the fields above
 
   Status Validate() const;
 };
+
+inline constexpr double kRealisticNoiseSigma = 3.0;  // grey levels
+inline constexpr double kRealisticBlurMs = 6.0;       // exposure, ms
+inline constexpr double kRealisticHandHeldS = 5.0;
+inline constexpr double kRealisticStillS = 4.0;
+inline constexpr double kRealisticExposureStep = 0.25;
+inline constexpr double kRealisticWallMarginM = 7.0;
+inline constexpr double kRealisticCeilingMarginM = 3.0;
+inline constexpr double kRealisticObstaclesPerM2 = 0.08;
 
 struct SynthResult {
   std::size_t frames = 0;
@@ -63,8 +79,9 @@ struct FramePlan {
 Result<FramePlan> PlanFrames(const Trajectory& T_w_b, const CameraCalibration& camera, double start_s,
                              std::optional<double> duration_s, double blur_ms);
 
-// Textures for a scene: photographs from `dir`, or `count` procedural ones; mip-mapped.
+// Textures for a scene: photographs from `dir`, or `count` procedural ones; with `repeated`, the procedural set is
+// the three repeated patterns at two unit sizes (texture.h) and two free ones. Mip-mapped.
 Result<std::vector<MipTexture>> MakeTextures(const std::optional<std::filesystem::path>& dir, int size,
-                                             std::uint64_t seed, int count = 6);
+                                             std::uint64_t seed, int count = 6, bool repeated = false);
 
 }  // namespace attslam::synth

@@ -110,6 +110,60 @@ cv::Mat GenerateProceduralTexture(int size, std::uint64_t seed) {
   return canvas;
 }
 
+cv::Mat GenerateRepeatedTexture(int size, RepeatedPattern pattern, int units, std::uint64_t seed) {
+  // Unit size in texels: bricks and panels are twice as wide as high, tiles square; all divide the size, so the
+  // texture still tiles without a seam.
+  const int unit_w = size / units;
+  const int unit_h = pattern == RepeatedPattern::kTiles ? unit_w : unit_w / 2;
+  // The face of one unit: the procedural texture's corners and blobs at the unit's scale, its contrast lowered so
+  // the joints stay the strongest edges, as on a wall.
+  int face_size = 4;
+  while (face_size < unit_w) face_size *= 2;
+  cv::Mat face_full = GenerateProceduralTexture(face_size, seed * 2654435761u + 17);
+  cv::Mat face;
+  face_full(cv::Rect(0, 0, unit_w, unit_h)).convertTo(face, CV_32F, 0.6, 0.4 * 128.0);
+  const int joint = std::max(2, unit_w / 24);
+  const float joint_grey = pattern == RepeatedPattern::kTiles ? 215.0f : 45.0f;
+  cv::Mat out(size, size, CV_32F);
+  for (int y = 0; y < size; ++y) {
+    const int row = y / unit_h;
+    const int shift = pattern == RepeatedPattern::kBricks && row % 2 == 1 ? unit_w / 2 : 0;
+    const int fy = y % unit_h;
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < size; ++x) {
+      const int fx = (x + shift) % unit_w;
+      const bool in_joint = fx < joint || fy < joint;
+      o[x] = in_joint ? joint_grey : face.at<float>(fy, fx);
+    }
+  }
+  if (pattern == RepeatedPattern::kPanels) {  // a rivet near each corner of every panel
+    for (int y0 = 0; y0 < size; y0 += unit_h) {
+      for (int x0 = 0; x0 < size; x0 += unit_w) {
+        const int r = std::max(2, unit_w / 20), m = joint + 2 * r;
+        for (const cv::Point c : {cv::Point(x0 + m, y0 + m), cv::Point(x0 + unit_w - m, y0 + m),
+                                  cv::Point(x0 + m, y0 + unit_h - m), cv::Point(x0 + unit_w - m, y0 + unit_h - m)}) {
+          cv::circle(out, c, r, cv::Scalar(235.0), cv::FILLED, cv::LINE_AA);
+          cv::circle(out, c, r, cv::Scalar(30.0), 1, cv::LINE_AA);
+        }
+      }
+    }
+  }
+  // The grain: value noise of +-4 grey levels at 8 and 32 cells across the texture (tileable: the cells divide
+  // the size), not periodic with the units.
+  std::mt19937_64 rng(seed ^ 0x9E3779B97F4A7C15ull);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  for (const int cells : {8, 32}) {
+    cv::Mat coarse(cells, cells, CV_32F);
+    for (int i = 0; i < cells * cells; ++i) coarse.at<float>(i) = 4.0f * unit(rng);
+    cv::Mat up;
+    cv::resize(coarse, up, cv::Size(size, size), 0, 0, cv::INTER_CUBIC);
+    out += up;
+  }
+  cv::Mat canvas;
+  out.convertTo(canvas, CV_8U);
+  return canvas;
+}
+
 cv::Mat GenerateCheckerTexture(int squares, int square_px) {
   cv::Mat m(squares * square_px, squares * square_px, CV_8U);
   for (int y = 0; y < m.rows; ++y) {

@@ -38,6 +38,17 @@ class MipTexture {
 // the texture) down to a few texels, over multi-octave value noise. Deterministic for a seed.
 cv::Mat GenerateProceduralTexture(int size, std::uint64_t seed);
 
+// The repeated surfaces of real buildings, which is where monocular SLAM mismatches: one unit (a brick, a tile,
+// a panel) drawn once, procedurally, and laid `units` times across the texture, so every unit has exact twins a
+// period away along rows and columns. A faint non-periodic grain over the whole texture (a few grey levels, as dirt
+// and wear) keeps the twins from being bit-identical, as in a real wall.
+//   kBricks  units x 2 units rows of bricks, every other row shifted by half a brick, dark mortar joints;
+//   kTiles   square tiles in a grid, light grout;
+//   kPanels  wide panels (2:1) with a rivet near each corner and a dark seam.
+// `units` divides `size` (a power of two), and size / units >= 16.
+enum class RepeatedPattern { kBricks, kTiles, kPanels };
+cv::Mat GenerateRepeatedTexture(int size, RepeatedPattern pattern, int units, std::uint64_t seed);
+
 // A checkerboard of `squares` x `squares` squares of `square_px` texels each, black and white (geometry tests).
 cv::Mat GenerateCheckerTexture(int squares, int square_px);
 

@@ -26,12 +26,14 @@ attslam_add_test(test_slam_saliency_stage SOURCES saliency_stage_test.cc LIBS at
 # stand-still keyframe rule, the ratio test of the triangulation search and its 3 % baseline (issue 15: the scale
 # jumps on repeated textures); with those three set to ORB-SLAM's values the old trajectory and keyframe digests
 # came out again, so nothing else moved. stats.json then also gained ate.window_scale, ate_per_map, ate_all_maps,
-# initializations and keyframes_refused_standing_still.
+# initializations and keyframes_refused_standing_still. The built-in default changed once more when it became the
+# realistic flight (attslam synth --realistic: a hall, repeated textures, exposure steps, blur, noise, a hand-held
+# start): a different sequence.
 set(digest_script ${CMAKE_CURRENT_SOURCE_DIR}/run_digest.cmake)
 set(digest_common -DATTSLAM=$<TARGET_FILE:attslam> -DDATA_DEFAULT=${ATTSLAM_SHARED_DATA})
 add_test(NAME slam.digest.builtin_default
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_default
-    "-DEXPECTED=db19762592e4901d84f0a1ac38ed88bfb85537449c8e72a7f924cff2520b8ed0;471de6fda1e992425d41692edc69a1ac01fa3ccf1220e90ef7a6374b30ed1e58;642ba5d8c2b4287f0ffcfe6314601cc2fbf8b199339d5c0f0e9ac09972943370"
+    "-DEXPECTED=1662e0d3d4d727c347bec25becb4a303c341b3c4cfc7922339413e7987fe6db8;599be3ad3c988aa04b0d60a451cddf91c3b407fdf9e0060645795af7ba865287;3aa77848942be690d61100967cbf914601e2a1d5455620b109af2c102a1748f6"
     -P ${digest_script})
 add_test(NAME slam.digest.euroc_v1_01_micro
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_micro

@@ -173,6 +173,43 @@ TEST_F(SlamRun, StopFlagEndsTheRunAndStillWritesEverything) {
 }
 
 // Bad input: each is a clear error naming what is wrong.
+// The realistic built-in flight (attslam synth --realistic, as `attslam run` renders it): repeated bricks, tiles and
+// panels, exposure steps, 6 ms motion blur, noise 3, and its first 15 s: 5 s shaken in the hand, 4 s standing
+// still, then the take-off, where a map built during the shake can lose its scale. The bounds for an easy
+// sequence: ATE <= 0.05 m, >= 90 % of the frames tracked after initialisation, window scales within 1.3x.
+TEST(SlamRealistic, HandHeldStartStandStillAndTakeOffKeepTheScale) {
+  const fs::path dir = TempDir("realistic");
+  synth::SynthOptions so;
+  so.out = dir / "sequence";
+  so.seed = 1;
+  so.realistic = true;
+  so.noise_sigma = synth::kRealisticNoiseSigma;
+  so.blur_ms = synth::kRealisticBlurMs;
+  so.duration_s = kFrames / 20.0 - 0.01;
+  const Result<synth::SynthResult> rendered = synth::Synthesize(so);
+  ASSERT_TRUE(rendered.ok()) << rendered.status().ToString();
+  ASSERT_EQ(rendered->frames, static_cast<std::size_t>(kFrames));
+  for (const int threads : {1, 2}) {
+    RunOptions o;
+    o.sequence = so.out;
+    o.out = dir / ("out" + std::to_string(threads));
+    o.threads = threads;
+    const Result<RunSummary> r = RunSequence(o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_EQ(r->frames, kFrames);
+    ASSERT_GE(r->initialized_at_frame, 0) << threads << " threads";
+    EXPECT_GE(r->tracked_ratio_after_init, 0.9) << threads << " threads";
+    ASSERT_TRUE(r->ate_rmse_m.has_value());
+    EXPECT_LE(*r->ate_rmse_m, 0.05) << threads << " threads";
+    // 15 s hold two 10 s windows; the first counts when the shake moved the camera 1 m, the second holds the
+    // take-off. At least one of them must count and none may be off by more than 1.3x.
+    ASSERT_TRUE(r->window_scale_ratio.has_value()) << threads << " threads";
+    EXPECT_LE(*r->window_scale_ratio, 1.3) << threads << " threads";
+    EXPECT_EQ(r->resets, 0) << threads << " threads";
+  }
+  fs::remove_all(dir);
+}
+
 class SlamBadInput : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = TempDir(::testing::UnitTest::GetInstance()->current_test_info()->name()); }
