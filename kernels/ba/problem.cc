@@ -4,17 +4,14 @@
 #include <cstdio>
 #include <string>
 
+#include "kernels/common/format.h"
+
 namespace attslam::kernels::ba {
+
 namespace {
 
 bool Finite(double v) {
   return std::isfinite(v);
-}
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%g", v);
-  return buf;
 }
 
 }  // namespace
@@ -35,11 +32,13 @@ Status ValidateProblem(const Problem& p) {
       if (!(k[0] > 0 && k[1] > 0 && Finite(k[0]) && Finite(k[1]) && Finite(k[2]) && Finite(k[3]))) {
         return Status::InvalidArgument(where() +
                                        "pinhole intrinsics (fx, fy, cx, cy) must be finite with fx, fy > 0, got (" +
-                                       Num(k[0]) + ", " + Num(k[1]) + ", " + Num(k[2]) + ", " + Num(k[3]) + ")");
+                                       MessageNumber(k[0]) + ", " + MessageNumber(k[1]) + ", " + MessageNumber(k[2]) +
+                                       ", " + MessageNumber(k[3]) + ")");
       }
     } else if (!(Finite(k[0]) && Finite(k[1]) && Finite(k[2]))) {
-      return Status::InvalidArgument(where() + "BAL intrinsics (f, k1, k2) must be finite, got (" + Num(k[0]) + ", " +
-                                     Num(k[1]) + ", " + Num(k[2]) + ")");
+      return Status::InvalidArgument(where() + "BAL intrinsics (f, k1, k2) must be finite, got (" +
+                                     MessageNumber(k[0]) + ", " + MessageNumber(k[1]) + ", " + MessageNumber(k[2]) +
+                                     ")");
     }
     if (!cam.fixed) ++free_params;
   }
@@ -60,14 +59,15 @@ Status ValidateProblem(const Problem& p) {
                                      std::to_string(np) + ")");
     }
     if (!o.uv.allFinite()) {
-      return Status::InvalidArgument(where() + "measurement (" + Num(o.uv.x()) + ", " + Num(o.uv.y()) +
-                                     ") is not finite");
+      return Status::InvalidArgument(where() + "measurement (" + MessageNumber(o.uv.x()) + ", " +
+                                     MessageNumber(o.uv.y()) + ") is not finite");
     }
     if (!(o.information > 0.0) || !Finite(o.information)) {
-      return Status::InvalidArgument(where() + "information must be finite and > 0, got " + Num(o.information));
+      return Status::InvalidArgument(where() + "information must be finite and > 0, got " +
+                                     MessageNumber(o.information));
     }
     if (!(o.weight >= 0.0) || !Finite(o.weight)) {
-      return Status::InvalidArgument(where() + "weight must be finite and >= 0, got " + Num(o.weight));
+      return Status::InvalidArgument(where() + "weight must be finite and >= 0, got " + MessageNumber(o.weight));
     }
     if (!o.outlier) ++active;
   }

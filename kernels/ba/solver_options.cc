@@ -4,14 +4,11 @@
 #include <cstdio>
 #include <string>
 
-namespace attslam::kernels::ba {
-namespace {
+#include "kernels/common/format.h"
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%g", v);
-  return buf;
-}
+namespace attslam::kernels::ba {
+
+namespace {
 
 Status Bad(const char* field, const std::string& expected, const std::string& got) {
   return Status::InvalidArgument(std::string("SolverOptions.") + field + ": expected " + expected + ", got " + got);
@@ -64,23 +61,25 @@ Status SolverOptions::Validate() const {
                                                          {"min_relative_decrease", min_relative_decrease},
                                                          {"min_lm_diagonal", min_lm_diagonal}};
   for (const auto& [name, v] : non_negative) {
-    if (!(v >= 0.0) || !std::isfinite(v)) return Bad(name, "a finite value >= 0", Num(v));
+    if (!(v >= 0.0) || !std::isfinite(v)) return Bad(name, "a finite value >= 0", MessageNumber(v));
   }
   if (!(initial_trust_region_radius > 0.0) || !std::isfinite(initial_trust_region_radius)) {
-    return Bad("initial_trust_region_radius", "a finite value > 0", Num(initial_trust_region_radius));
+    return Bad("initial_trust_region_radius", "a finite value > 0", MessageNumber(initial_trust_region_radius));
   }
   if (!(max_trust_region_radius >= initial_trust_region_radius)) {
-    return Bad("max_trust_region_radius", ">= initial_trust_region_radius", Num(max_trust_region_radius));
+    return Bad("max_trust_region_radius", ">= initial_trust_region_radius", MessageNumber(max_trust_region_radius));
   }
   if (!(min_trust_region_radius >= 0.0) || min_trust_region_radius > initial_trust_region_radius) {
-    return Bad("min_trust_region_radius", "in [0, initial_trust_region_radius]", Num(min_trust_region_radius));
+    return Bad("min_trust_region_radius", "in [0, initial_trust_region_radius]",
+               MessageNumber(min_trust_region_radius));
   }
-  if (!(max_lm_diagonal >= min_lm_diagonal)) return Bad("max_lm_diagonal", ">= min_lm_diagonal", Num(max_lm_diagonal));
+  if (!(max_lm_diagonal >= min_lm_diagonal))
+    return Bad("max_lm_diagonal", ">= min_lm_diagonal", MessageNumber(max_lm_diagonal));
   if (max_consecutive_invalid_steps < 0) {
     return Bad("max_consecutive_invalid_steps", ">= 0", std::to_string(max_consecutive_invalid_steps));
   }
   if (!std::isfinite(huber_delta))
-    return Bad("huber_delta", "a finite value (<= 0: no robust kernel)", Num(huber_delta));
+    return Bad("huber_delta", "a finite value (<= 0: no robust kernel)", MessageNumber(huber_delta));
   if (dense_max_dimension < 0) return Bad("dense_max_dimension", ">= 0", std::to_string(dense_max_dimension));
   if (num_threads < 1 || num_threads > 256) return Bad("num_threads", "1 .. 256", std::to_string(num_threads));
   if (isa && !IsaSupported(*isa)) return Bad("isa", "an instruction set this CPU runs", std::string(IsaName(*isa)));

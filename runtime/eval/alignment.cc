@@ -5,16 +5,9 @@
 
 #include <Eigen/SVD>
 
+#include "kernels/common/format.h"
+
 namespace attslam::eval {
-namespace {
-
-std::string FormatNumber(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%g", v);
-  return buf;
-}
-
-}  // namespace
 
 std::string_view AlignmentName(Alignment alignment) {
   switch (alignment) {
@@ -58,7 +51,7 @@ Result<Sim3d> UmeyamaAlignment(const Eigen::Matrix3Xd& src, const Eigen::Matrix3
   if (!(sigma_x2 > 0) || !(d(0) > 0) || d(1) <= 1e-12 * d(0)) {
     return Status::Numerical("Umeyama alignment is degenerate: the " + std::to_string(n) +
                              " points are coincident or collinear (singular values of the covariance " +
-                             FormatNumber(d(0)) + ", " + FormatNumber(d(1)) + ", " + FormatNumber(d(2)) + ")");
+                             MessageNumber(d(0)) + ", " + MessageNumber(d(1)) + ", " + MessageNumber(d(2)) + ")");
   }
   const Eigen::Matrix3d& U = svd.matrixU();
   const Eigen::Matrix3d& V = svd.matrixV();

@@ -9,18 +9,15 @@
 #include <utility>
 #include <vector>
 
+#include "kernels/common/format.h"
+
 namespace attslam::eval {
+
 namespace {
 
 std::string FormatSeconds(TimestampNs t_ns) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.6f", NsToSeconds(t_ns));
-  return buf;
-}
-
-std::string FormatNumber(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%g", v);
   return buf;
 }
 
@@ -141,11 +138,11 @@ Result<Association> AssociateByTime(const Trajectory& gt, const Trajectory& est,
   ATTSLAM_RETURN_IF_ERROR(CheckNonEmpty("ground truth", gt));
   ATTSLAM_RETURN_IF_ERROR(CheckNonEmpty("estimate", est));
   if (!(max_dt_s >= 0) || !std::isfinite(max_dt_s)) {
-    return Status::InvalidArgument("max_dt: must be a finite number >= 0 s, got " + FormatNumber(max_dt_s));
+    return Status::InvalidArgument("max_dt: must be a finite number >= 0 s, got " + MessageNumber(max_dt_s));
   }
   if (!std::isfinite(offset_s) || std::abs(offset_s) > kMaxAbsOffsetS) {
     return Status::InvalidArgument("offset: must be a finite number of seconds within +-" +
-                                   FormatNumber(kMaxAbsOffsetS) + ", got " + FormatNumber(offset_s));
+                                   MessageNumber(kMaxAbsOffsetS) + ", got " + MessageNumber(offset_s));
   }
   const std::uint64_t max_dt_ns = MaxDtNs(max_dt_s);
   const auto offset_ns = static_cast<TimestampNs>(std::llround(offset_s * 1e9));
@@ -176,8 +173,8 @@ Result<Association> AssociateByTime(const Trajectory& gt, const Trajectory& est,
     const bool before = AbsDiff(*gt_lo, *est_hi) > max_dt_ns && *est_hi < *gt_lo;
     const std::string what = (apart || before) ? "no overlap in time" : "no estimate pose has a ground-truth pose";
     return Status::OutOfRange(
-        what + " within max_dt = " + FormatNumber(max_dt_s) + " s (evo's max_diff) with offset " +
-        FormatNumber(offset_s) + " s added to the estimate's stamps: " + DescribeTrajectory("ground truth", gt) +
+        what + " within max_dt = " + MessageNumber(max_dt_s) + " s (evo's max_diff) with offset " +
+        MessageNumber(offset_s) + " s added to the estimate's stamps: " + DescribeTrajectory("ground truth", gt) +
         " spans " + TimeRange(gt) + ", " + DescribeTrajectory("estimate", est) + " spans " + TimeRange(est));
   }
   a.max_abs_dt_s = static_cast<double>(max_abs_dt) * 1e-9;

@@ -4,30 +4,23 @@
 #include <cstdio>
 #include <string>
 
+#include "kernels/common/format.h"
+
 namespace attslam::eval {
-namespace {
-
-std::string FormatNumber(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%g", v);
-  return buf;
-}
-
-}  // namespace
 
 Status EvalOptions::Validate() const {
   if (!std::isfinite(max_dt_s) || max_dt_s < 0) {
-    return Status::InvalidArgument("max_dt: must be a finite number >= 0 s, got " + FormatNumber(max_dt_s));
+    return Status::InvalidArgument("max_dt: must be a finite number >= 0 s, got " + MessageNumber(max_dt_s));
   }
   if (!std::isfinite(offset_s) || std::abs(offset_s) > kMaxAbsOffsetS) {
     return Status::InvalidArgument("offset: must be a finite number of seconds within +-" +
-                                   FormatNumber(kMaxAbsOffsetS) + ", got " + FormatNumber(offset_s));
+                                   MessageNumber(kMaxAbsOffsetS) + ", got " + MessageNumber(offset_s));
   }
   if (rpe.unit == DeltaUnit::kFrames && (!(rpe.delta >= 1) || rpe.delta != std::floor(rpe.delta))) {
-    return Status::InvalidArgument("delta: must be a whole number of frames >= 1, got " + FormatNumber(rpe.delta));
+    return Status::InvalidArgument("delta: must be a whole number of frames >= 1, got " + MessageNumber(rpe.delta));
   }
   if (rpe.unit == DeltaUnit::kMetres && (!std::isfinite(rpe.delta) || !(rpe.delta > 0))) {
-    return Status::InvalidArgument("delta: must be a length > 0 m, got " + FormatNumber(rpe.delta));
+    return Status::InvalidArgument("delta: must be a length > 0 m, got " + MessageNumber(rpe.delta));
   }
   if (scale_windows) ATTSLAM_RETURN_IF_ERROR(scale_windows->Validate());
   return Status::Ok();

@@ -4,7 +4,10 @@
 #include <cstdio>
 #include <string>
 
+#include "kernels/common/format.h"
+
 namespace attslam::eval {
+
 namespace {
 
 void CheckAssociation(const Trajectory& gt, const Trajectory& est, const Association& assoc) {
@@ -13,12 +16,6 @@ void CheckAssociation(const Trajectory& gt, const Trajectory& est, const Associa
     ATTSLAM_CHECK(p.gt < gt.size());
     ATTSLAM_CHECK(p.est < est.size());
   }
-}
-
-std::string FormatNumber(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%g", v);
-  return buf;
 }
 
 // Marks along the path of `poses` (see ComputeRpe); returns the marked positions.
@@ -91,26 +88,26 @@ Result<RpeResult> ComputeRpe(const Trajectory& gt, const Trajectory& est, const 
   if (options.unit == DeltaUnit::kFrames) {
     if (!(options.delta >= 1) || options.delta != std::floor(options.delta) || options.delta > 1e15) {
       return Status::InvalidArgument("delta: expected a whole number of frames >= 1, got " +
-                                     FormatNumber(options.delta));
+                                     MessageNumber(options.delta));
     }
     const auto d = static_cast<std::size_t>(options.delta);
     for (std::size_t i = 0; i + d < n; i += d) r.pairs.emplace_back(i, i + d);
     if (r.pairs.empty()) {
-      return Status::OutOfRange("delta " + FormatNumber(options.delta) + " frames gives no pose pair: only " +
+      return Status::OutOfRange("delta " + MessageNumber(options.delta) + " frames gives no pose pair: only " +
                                 std::to_string(n) + " associated poses");
     }
   } else {
     if (!(options.delta > 0) || !std::isfinite(options.delta)) {
-      return Status::InvalidArgument("delta: expected a length > 0 m, got " + FormatNumber(options.delta));
+      return Status::InvalidArgument("delta: expected a length > 0 m, got " + MessageNumber(options.delta));
     }
     double path_length = 0;
     const std::vector<std::size_t> marks =
         PathMarks(options.path_from == PathFrom::kGroundTruth ? Q : P, options.delta, &path_length);
     for (std::size_t m = 0; m + 1 < marks.size(); ++m) r.pairs.emplace_back(marks[m], marks[m + 1]);
     if (r.pairs.empty()) {
-      return Status::OutOfRange("delta " + FormatNumber(options.delta) + " m gives no pose pair: the " +
+      return Status::OutOfRange("delta " + MessageNumber(options.delta) + " m gives no pose pair: the " +
                                 (options.path_from == PathFrom::kGroundTruth ? "ground truth" : "estimate") +
-                                " path is " + FormatNumber(path_length) + " m long");
+                                " path is " + MessageNumber(path_length) + " m long");
     }
   }
 

@@ -3,20 +3,13 @@
 #include <cstdio>
 #include <string>
 
+#include "kernels/common/format.h"
+
 namespace attslam::tracking {
-namespace {
-
-// Shortest form that reads back ("1", "-0.1"), for messages.
-std::string Number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%g", v);
-  return buf;
-}
-
-}  // namespace
 
 Status KeyFrameDecisionOptions::Validate() const {
-  if (min_frames < 0) return Status::InvalidArgument("keyframes.min_frames: expected >= 0, got " + std::to_string(min_frames));
+  if (min_frames < 0)
+    return Status::InvalidArgument("keyframes.min_frames: expected >= 0, got " + std::to_string(min_frames));
   if (max_frames < 1 || max_frames < min_frames) {
     return Status::InvalidArgument("keyframes.max_frames: expected >= max(1, min_frames), got " +
                                    std::to_string(max_frames));
@@ -26,11 +19,11 @@ Status KeyFrameDecisionOptions::Validate() const {
   }
   if (!(still_baseline_ratio >= 0 && still_baseline_ratio < 1)) {
     return Status::InvalidArgument("keyframes.still_baseline_ratio: expected in [0, 1) (0: off), got " +
-                                   Number(still_baseline_ratio));
+                                   MessageNumber(still_baseline_ratio));
   }
   if (!(still_max_rotation_deg >= 0)) {
     return Status::InvalidArgument("keyframes.still_max_rotation_deg: expected >= 0, got " +
-                                   Number(still_max_rotation_deg));
+                                   MessageNumber(still_max_rotation_deg));
   }
   if (still_min_inliers < 0) {
     return Status::InvalidArgument("keyframes.still_min_inliers: expected >= 0, got " +
