@@ -61,7 +61,9 @@ Result<ScaleDriftResult> ComputeScaleDrift(const Trajectory& gt, const Trajector
         w.counted = true;
         w.scale = S->scale();
         double sum2 = 0;
-        for (Eigen::Index c = 0; c < src.cols(); ++c) sum2 += (*S * Eigen::Vector3d(src.col(c)) - dst.col(c)).squaredNorm();
+        for (Eigen::Index c = 0; c < src.cols(); ++c) {
+          sum2 += (*S * Eigen::Vector3d(src.col(c)) - dst.col(c)).squaredNorm();
+        }
         w.rmse_m = std::sqrt(sum2 / static_cast<double>(src.cols()));
       }
     }

@@ -100,7 +100,8 @@ int PointTriangulator::Run(map::KeyFrame* kf1, PointRefresher* refresher, map::M
     use2_.resize(f2.size());
     for (std::size_t i = 0; i < f2.size(); ++i) use2_[i] = kf2->points[i] == nullptr;
     pairs_.clear();
-    matcher_.SearchForTriangulation(f1, f2, F21, has_epipole ? &epipole : nullptr, pyramid_, use1_, use2_, &pairs_, ratio_);
+    matcher_.SearchForTriangulation(f1, f2, F21, has_epipole ? &epipole : nullptr, pyramid_, use1_, use2_, &pairs_,
+                                    ratio_);
 
     for (const auto& [i1, i2] : pairs_) {
       if (!use1_[i1]) continue;  // got a point from an earlier neighbour

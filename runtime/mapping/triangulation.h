@@ -54,12 +54,12 @@ class PointTriangulator {
   PointTriangulator(const Camera& camera, const frontend::ScalePyramid& pyramid, kernels::Isa isa, int neighbours,
                     double ratio = 1.0, double min_baseline_depth_ratio = 0.01);
 
-  // For kf and each of its best `neighbours` covisible keyframes kf2 (by descending weight) with
-  // baseline / median depth of kf2 >= min_baseline_depth_ratio: the epipolar search between keypoints of kf and kf2 that have no
-  // point (matching::Matcher::SearchForTriangulation, with kf2's epipole when camera 1 is in front of it), then
-  // Check() of each match whose kf keypoint got no point from an earlier neighbour. Each point that passes is
-  // added to *map, observed by both keyframes, refreshed, and put on probation in *recent. Returns the number
-  // created.
+  // For kf and each of its best `neighbours` covisible keyframes kf2 (by descending weight) with baseline / median
+  // depth of kf2 >= min_baseline_depth_ratio: the epipolar search between keypoints of kf and kf2 that have no
+  // point (matching::Matcher::SearchForTriangulation with the ratio test, and kf2's epipole when camera 1 is in
+  // front of it), then Check() of each match whose kf keypoint got no point from an earlier neighbour. Each point
+  // that passes is added to *map, observed by both keyframes, refreshed, and put on probation in *recent. Returns
+  // the number created.
   int Run(map::KeyFrame* kf, PointRefresher* refresher, map::Map* map, RecentPoints* recent);
 
   // The checks of one match (keypoint i1 of v1, i2 of v2), with the rays r_k = R_k^T K^-1 u_k~:

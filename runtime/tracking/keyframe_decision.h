@@ -13,8 +13,8 @@
 // which triangulation refuses a keyframe pair) nor turned (< still_max_rotation_deg) adds no geometry. Over a
 // repeated texture it does harm: seen again from the same place, points triangulated from a twin match (a wrong
 // depth) are confirmed and pass culling, and at the next take-off they pull the pose towards no motion, which
-// shrinks the map's scale (measured on the shared renderer's MH_01: 2.3 m ATE and an 8x scale jump without this
-// rule, 0.01 m and 1.03x with it). While tracking holds fewer than still_min_inliers inliers the rule stands
+// shrinks the map's scale (measured on the shared renderer's MH_01 seed 2, one thread: 0.70 m ATE and an 8.4x
+// scale jump without this rule, 0.011 m and 1.016x with it and the triangulation ratio test). While tracking holds fewer than still_min_inliers inliers the rule stands
 // aside (a fresh keyframe then helps the local map more than it risks).
 // Attention-SLAM's entropy criterion (entropy_criterion.h) acts on Decide()'s verdict: it may veto it, or add a
 // keyframe where MayInsert() holds.

@@ -45,11 +45,13 @@ std::optional<MotionSinceKeyFrame> KeyFrameInserter::MotionSince(const TrackedFr
   if (depths_.empty()) return std::nullopt;
   const auto mid = depths_.begin() + static_cast<std::ptrdiff_t>(depths_.size() / 2);
   std::nth_element(depths_.begin(), mid, depths_.end());
-  // T_c_w maps the world into the camera, so the camera centre is -R^T t; the relative pose's rotation is the
-  // turn between the two views.
+  // T_c_w maps the world into the camera, so the camera centre is the translation of T_c_w^-1; the relative
+  // pose's rotation is the turn between the two views.
   const SE3d relative = frame.T_c_w * last_keyframe_T_c_w_->inverse();
+  const Eigen::Vector3d centre = frame.T_c_w.inverse().translation();
+  const Eigen::Vector3d keyframe_centre = last_keyframe_T_c_w_->inverse().translation();
   MotionSinceKeyFrame m;
-  m.baseline_depth_ratio = (frame.T_c_w.inverse().translation() - last_keyframe_T_c_w_->inverse().translation()).norm() / *mid;
+  m.baseline_depth_ratio = (centre - keyframe_centre).norm() / *mid;
   m.rotation_deg = Eigen::AngleAxisd(relative.unit_quaternion()).angle() * 180.0 / std::numbers::pi;
   return m;
 }

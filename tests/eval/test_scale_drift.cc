@@ -14,7 +14,8 @@ constexpr int kPoses = 400;
 
 // The estimate: the ground truth seen through S, i.e. est = S^-1 gt, so the fitted scale est -> gt is S.scale().
 Trajectory Through(const Trajectory& gt, double scale) {
-  return testing::Transformed(gt, Sim3d(scale, ExpSO3(Eigen::Vector3d(0.2, -0.4, 0.9)), Eigen::Vector3d(1, 2, 3)).inverse());
+  const Sim3d S(scale, ExpSO3(Eigen::Vector3d(0.2, -0.4, 0.9)), Eigen::Vector3d(1, 2, 3));
+  return testing::Transformed(gt, S.inverse());
 }
 
 TEST(ScaleDrift, ConsistentScaleGivesRatioOne) {

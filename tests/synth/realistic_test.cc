@@ -119,7 +119,8 @@ TEST(HandHeldStart, ShakesThenStandsStillThenTakesOffSmoothly) {
   EXPECT_LT(early, 0.05 * full);
   EXPECT_LT((DefaultCameraPose(12.0, o).translation() - DefaultCameraPose(2.0).translation()).norm(), 1e-12);
   // The whole trajectory: hand-held + still + flight seconds at 200 Hz.
-  const Trajectory traj = DefaultTrajectory(SE3d(), DefaultTrajectoryOptions{.duration_s = 10, .hand_held_s = 5, .still_s = 4});
+  const Trajectory traj =
+      DefaultTrajectory(SE3d(), DefaultTrajectoryOptions{.duration_s = 10, .hand_held_s = 5, .still_s = 4});
   EXPECT_EQ(traj.size(), static_cast<std::size_t>(19 * 200 + 1));
 }
 

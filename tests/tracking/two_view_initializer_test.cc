@@ -111,6 +111,19 @@ TEST(TwoViewInitializer, BuildsTheInitialMapOfTwoFramesOfAKnownScene) {
     EXPECT_EQ(i2, s.perm[i1]) << "match " << m;
     EXPECT_LT((message.points_w[m] - s.points[i1] / baseline).norm(), 1e-5 * s.points[i1].norm() / baseline);
   }
+
+  // What stats.json reports of the solve: the reference, the model, every match and every triangulated point, and
+  // the depth spread of a scene 3 to 8 m deep (p90 / p10 of the camera-1 depths: within 8 / 3).
+  const InitSolve& solve = init.last_solve();
+  EXPECT_EQ(solve.reference_index, 10);
+  EXPECT_NE(solve.model, geometry::TwoViewModel::kNone);
+  EXPECT_EQ(solve.matches, 300);
+  EXPECT_EQ(solve.triangulated, static_cast<int>(message.keypoints.size()));
+  EXPECT_GT(solve.parallax_deg, 1.0);
+  EXPECT_GT(solve.h_ratio, 0.0);
+  EXPECT_LT(solve.h_ratio, 1.0);
+  EXPECT_GT(solve.depth_spread, 1.5);
+  EXPECT_LT(solve.depth_spread, 8.0 / 3.0);
 }
 
 TEST(TwoViewInitializer, AReferenceNeedsMoreThanMinFeatures) {
