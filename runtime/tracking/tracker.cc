@@ -134,6 +134,7 @@ void Tracker::Initialize(FrameResult* result) {
   map::InitialMapMessage message;
   InitTimings timings;
   const InitStep step = initializer_.Add(current_, state_.map_id(), &keyframe_ids_, &message, &timings);
+  result->init_attempt = initializer_.last_attempt();
   result->timings.matching_ms = timings.matching_ms;
   result->timings.pose_ms += timings.solve_ms;
   if (step != InitStep::kMapMade) return;

@@ -111,6 +111,7 @@ struct FrameResult {
   bool initialized_here = false;  // this frame completed initialisation
   // A two-view solve made a map on this frame (sent to mapping; initialized_here tells whether mapping kept it).
   std::optional<InitSolve> init_solve;
+  std::optional<InitAttempt> init_attempt;  // the initialiser's step on a frame tracked while not initialised
   bool recovered_here = false;    // tracking came back from lost on this frame without a reset
   bool reset_here = false;        // the map was given up on this frame
   int saliency_age = -1;          // frames between this frame and the map its weights came from; -1: no map

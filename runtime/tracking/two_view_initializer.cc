@@ -7,6 +7,22 @@
 
 namespace attslam::tracking {
 
+const char* InitStepName(InitStep step) {
+  switch (step) {
+    case InitStep::kReferenceSet:
+      return "reference_set";
+    case InitStep::kNoReference:
+      return "no_reference";
+    case InitStep::kRestarted:
+      return "restarted";
+    case InitStep::kSolveFailed:
+      return "solve_failed";
+    case InitStep::kMapMade:
+      return "map_made";
+  }
+  return "?";
+}
+
 TwoViewInitializer::TwoViewInitializer(const TwoViewInitializerOptions& options, const Eigen::Matrix3d& K,
                                        kernels::orb::HammingKernels hamming)
     : options_(options), K_(K), matcher_(hamming) {}
@@ -15,6 +31,7 @@ InitStep TwoViewInitializer::Add(const TrackedFrame& frame, int map_id, KeyFrame
                                  map::InitialMapMessage* message, InitTimings* timings) {
   const SteadyClock::time_point tm = SteadyClock::now();
   const int n = static_cast<int>(frame.features.size());
+  last_attempt_ = InitAttempt{};
   if (!has_reference_) {
     if (n <= options_.min_features) {
       timings->matching_ms = MsSince(tm);
@@ -27,17 +44,22 @@ InitStep TwoViewInitializer::Add(const TrackedFrame& frame, int map_id, KeyFrame
     prev_matched_ = frame.features.undistorted;
     has_reference_ = true;
     timings->matching_ms = MsSince(tm);
+    last_attempt_ = {InitStep::kReferenceSet, frame.index};
     return InitStep::kReferenceSet;
   }
+  last_attempt_.reference_index = reference_.index;
   if (n <= options_.min_features) {
     has_reference_ = false;
+    last_attempt_.step = InitStep::kRestarted;
     return InitStep::kRestarted;
   }
   const int matches = matcher_.SearchForInitialization(reference_.features, frame.features, &prev_matched_,
                                                        options_.search_window, options_.ratio, &matches_);
   timings->matching_ms = MsSince(tm);
+  last_attempt_.matches = matches;
   if (matches < options_.min_matches) {
     has_reference_ = false;
+    last_attempt_.step = InitStep::kRestarted;
     return InitStep::kRestarted;
   }
   two_view_matches_.clear();
@@ -49,12 +71,18 @@ InitStep TwoViewInitializer::Add(const TrackedFrame& frame, int map_id, KeyFrame
       options_.two_view, K_, reference_.features.undistorted, frame.features.undistorted, two_view_matches_);
   timings->solve_ms += MsSince(tg);
   // An error here means inconsistent inputs, which tracking does not produce; treat it as a failed attempt.
-  if (!two_view.ok() || two_view->model == geometry::TwoViewModel::kNone) return InitStep::kSolveFailed;
+  last_attempt_.step = InitStep::kSolveFailed;
+  if (!two_view.ok()) return InitStep::kSolveFailed;
+  const double scores = two_view->score_h + two_view->score_f;
+  last_attempt_.solved = true;
+  last_attempt_.parallax_deg = two_view->parallax_deg;
+  last_attempt_.h_ratio = scores > 0 ? two_view->score_h / scores : 0;
+  if (two_view->model == geometry::TwoViewModel::kNone) return InitStep::kSolveFailed;
+  last_attempt_.step = InitStep::kMapMade;
 
   last_solve_.reference_index = reference_.index;
   last_solve_.model = two_view->model;
-  const double scores = two_view->score_h + two_view->score_f;
-  last_solve_.h_ratio = scores > 0 ? two_view->score_h / scores : 0;
+  last_solve_.h_ratio = last_attempt_.h_ratio;
   last_solve_.parallax_deg = two_view->parallax_deg;
   last_solve_.matches = matches;
   last_solve_.triangulated = two_view->num_triangulated;

@@ -38,6 +38,18 @@ struct TwoViewInitializerOptions {
 
 // What one Add did, and the time it spent (the message is only filled for kMapMade).
 enum class InitStep { kReferenceSet, kNoReference, kRestarted, kSolveFailed, kMapMade };
+const char* InitStepName(InitStep step);  // "reference_set", "no_reference", "restarted", "solve_failed", "map_made"
+
+// One Add as frames.csv tabulates it while initialising: what it did, against which reference, with how many
+// matches, and the two-view solve's figures when one ran (kSolveFailed, kMapMade).
+struct InitAttempt {
+  InitStep step = InitStep::kNoReference;
+  std::int64_t reference_index = -1;  // -1: no reference
+  int matches = 0;                    // level-0 matches to the reference (0 when none were searched)
+  bool solved = false;                // a two-view solve ran: parallax_deg and h_ratio are set
+  double parallax_deg = 0;            // of the chosen model's best hypothesis (two_view.h)
+  double h_ratio = 0;                 // S_H / (S_H + S_F); H is chosen above 0.40
+};
 struct InitTimings {
   double matching_ms = 0;
   double solve_ms = 0;
@@ -64,6 +76,8 @@ class TwoViewInitializer {
                InitTimings* timings);
   // The solve of the last kMapMade.
   const InitSolve& last_solve() const { return last_solve_; }
+  // The last Add.
+  const InitAttempt& last_attempt() const { return last_attempt_; }
   // Drops the reference (a reset).
   void Restart() { has_reference_ = false; }
   bool has_reference() const { return has_reference_; }
@@ -80,6 +94,7 @@ class TwoViewInitializer {
   std::vector<geometry::TwoViewMatch> two_view_matches_;
   std::vector<double> depths_;
   InitSolve last_solve_;
+  InitAttempt last_attempt_;
 };
 
 }  // namespace attslam::tracking

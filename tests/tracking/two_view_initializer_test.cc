@@ -77,7 +77,18 @@ TEST(TwoViewInitializer, BuildsTheInitialMapOfTwoFramesOfAKnownScene) {
   EXPECT_EQ(init.Add(s.f1, 3, &ids, &message, &timings), InitStep::kReferenceSet);
   EXPECT_TRUE(init.has_reference());
   EXPECT_EQ(init.reference_index(), 10);
+  // frames.csv's init columns: the step, its reference, and no solve yet.
+  EXPECT_EQ(init.last_attempt().step, InitStep::kReferenceSet);
+  EXPECT_EQ(init.last_attempt().reference_index, 10);
+  EXPECT_EQ(init.last_attempt().matches, 0);
+  EXPECT_FALSE(init.last_attempt().solved);
   ASSERT_EQ(init.Add(s.f2, 3, &ids, &message, &timings), InitStep::kMapMade);
+  EXPECT_EQ(init.last_attempt().step, InitStep::kMapMade);
+  EXPECT_STREQ(InitStepName(init.last_attempt().step), "map_made");
+  EXPECT_EQ(init.last_attempt().reference_index, 10);
+  EXPECT_EQ(init.last_attempt().matches, 300);
+  EXPECT_TRUE(init.last_attempt().solved);
+  EXPECT_GT(init.last_attempt().parallax_deg, 1.0);
   EXPECT_FALSE(init.has_reference());
   EXPECT_EQ(ids.peek(), 7);
 
