@@ -1,7 +1,6 @@
 #include "kernels/ba/problem.h"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "kernels/common/format.h"

@@ -198,9 +198,7 @@ int RunRun(const std::vector<std::string>& argv) {
     so.overwrite = true;
     so.seed = o.seed + 1;
     // The realistic flight: repeated textures, exposure steps, motion blur, noise, a hand-held start.
-    so.realistic = true;
-    so.noise_sigma = synth::kRealisticNoiseSigma;
-    so.blur_ms = synth::kRealisticBlurMs;
+    synth::UseRealistic(&so);
     if (o.max_frames >= 0) so.duration_s = static_cast<double>(o.max_frames) / 20.0 + 0.05;
     std::unique_ptr<ProgressBar> bar;
     Result<synth::SynthResult> r = synth::Synthesize(so, [&](std::size_t done, std::size_t total) {

@@ -1,6 +1,5 @@
 #include "runtime/eval/alignment.h"
 
-#include <cstdio>
 #include <string>
 
 #include <Eigen/SVD>

@@ -1,7 +1,6 @@
 #include "runtime/eval/metrics.h"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "kernels/common/format.h"

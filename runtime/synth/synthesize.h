@@ -36,7 +36,7 @@ struct SynthOptions {
   // exposure steps on top of the slow brightness change, a hall (far walls, high ceiling, few obstacles) instead of
   // a room, and, on the built-in trajectory, a hand-held start
   // (RealisticHandHeldS of shaking, RealisticStillS standing still, then the take-off). Noise and blur stay as set:
-  // the CLI's realistic defaults are kRealisticNoiseSigma and kRealisticBlurMs.
+  // UseRealistic() also sets the realistic ones, kRealisticNoiseSigma and kRealisticBlurMs.
   bool realistic = false;
   int texture_size = 1024;    // texels, power of two
   SceneOptions scene;
@@ -53,6 +53,14 @@ inline constexpr double kRealisticExposureStep = 0.25;
 inline constexpr double kRealisticWallMarginM = 7.0;
 inline constexpr double kRealisticCeilingMarginM = 3.0;
 inline constexpr double kRealisticObstaclesPerM2 = 0.08;
+
+// The whole realistic flight: realistic = true with noise kRealisticNoiseSigma and blur kRealisticBlurMs (what
+// `attslam run` renders as its built-in sequence, and `attslam synth --realistic` without --noise / --blur).
+inline void UseRealistic(SynthOptions* o) {
+  o->realistic = true;
+  o->noise_sigma = kRealisticNoiseSigma;
+  o->blur_ms = kRealisticBlurMs;
+}
 
 struct SynthResult {
   std::size_t frames = 0;

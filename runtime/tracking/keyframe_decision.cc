@@ -1,6 +1,5 @@
 #include "runtime/tracking/keyframe_decision.h"
 
-#include <cstdio>
 #include <string>
 
 #include "kernels/common/format.h"

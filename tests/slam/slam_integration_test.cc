@@ -182,9 +182,7 @@ TEST(SlamRealistic, HandHeldStartStandStillAndTakeOffKeepTheScale) {
   synth::SynthOptions so;
   so.out = dir / "sequence";
   so.seed = 1;
-  so.realistic = true;
-  so.noise_sigma = synth::kRealisticNoiseSigma;
-  so.blur_ms = synth::kRealisticBlurMs;
+  synth::UseRealistic(&so);
   so.duration_s = kFrames / 20.0 - 0.01;
   const Result<synth::SynthResult> rendered = synth::Synthesize(so);
   ASSERT_TRUE(rendered.ok()) << rendered.status().ToString();

@@ -56,8 +56,9 @@ TEST(RepeatedTexture, EveryUnitHasTwinsAPeriodAwayAndTheTextureTiles) {
 }
 
 TEST(ExposureSteps, JumpWithinTheAmplitudeEaseInAndRepeatForASeed) {
-  ASSERT_TRUE(Camera::Create(EurocCam0Calibration()).ok());
-  const Camera camera = *Camera::Create(EurocCam0Calibration());
+  const Result<Camera> created = Camera::Create(EurocCam0Calibration());
+  ASSERT_TRUE(created.ok());
+  const Camera& camera = *created;
   PhotometricOptions o;
   o.brightness_amplitude = 0;  // the steps alone
   o.exposure_step_amplitude = 0.25;
