@@ -241,6 +241,12 @@ std::string_view TwoViewModelName(TwoViewModel model) {
   return kNames[static_cast<int>(model)];
 }
 
+std::string_view TwoViewFailureName(TwoViewFailure failure) {
+  constexpr std::string_view kNames[] = {"none",         "too_few_matches",      "no_inliers", "pure_rotation",
+                                         "no_triangulation", "too_few_triangulated", "ambiguous",  "low_parallax"};
+  return kNames[static_cast<int>(failure)];
+}
+
 Status TwoViewOptions::Validate() const {
   if (!(ransac_iterations > 0)) return Bad("ransac_iterations", "> 0", ransac_iterations);
   if (!(sigma > 0.0 && std::isfinite(sigma))) return Bad("sigma", "> 0 and finite", sigma);
@@ -249,6 +255,9 @@ Status TwoViewOptions::Validate() const {
   }
   if (!(min_triangulated >= 0)) return Bad("min_triangulated", ">= 0", min_triangulated);
   if (!(h_score_ratio >= 0.0 && h_score_ratio <= 1.0)) return Bad("h_score_ratio", "in [0, 1]", h_score_ratio);
+  if (!(f_first_ratio >= 0.0 && f_first_ratio <= h_score_ratio)) {
+    return Bad("f_first_ratio", "in [0, h_score_ratio]", f_first_ratio);
+  }
   return Status::Ok();
 }
 
@@ -263,6 +272,7 @@ Result<TwoViewResult> InitializeTwoView(const TwoViewOptions& options, const Eig
   result.points_c1.assign(matches.size(), Vector3d::Zero());
   result.triangulated.assign(matches.size(), false);
   if (n < kSampleSize) {
+    result.failure = TwoViewFailure::kTooFewMatches;
     result.message = "too few matches: " + std::to_string(n) + ", need at least " + std::to_string(kSampleSize);
     return result;
   }
@@ -307,18 +317,26 @@ Result<TwoViewResult> InitializeTwoView(const TwoViewOptions& options, const Eig
   result.score_h = h.score;
   result.score_f = f.score;
   if (!(h.score + f.score > 0.0)) {
+    result.failure = TwoViewFailure::kNoInliers;
     result.message =
         "neither a homography nor a fundamental matrix has an inlier among " + std::to_string(n) + " matches";
     return result;
   }
 
   const double ratio = h.score / (h.score + f.score);
-  const bool use_h = ratio > options.h_score_ratio;
-  const Reconstruction rec = use_h ? ReconstructHomography(h, K, c, options) : ReconstructFundamental(f, K, c, options);
+  bool use_h = ratio > options.h_score_ratio;
+  Reconstruction rec = use_h ? ReconstructHomography(h, K, c, options) : ReconstructFundamental(f, K, c, options);
+  std::string tried = std::string(use_h ? "homography" : "fundamental") + " (S_H / (S_H + S_F) = " + Num(ratio) +
+                      "): " + rec.message;
+  if (!rec.ok && !use_h && ratio > options.f_first_ratio) {  // both fit about equally: H after F
+    use_h = true;
+    rec = ReconstructHomography(h, K, c, options);
+    tried += "; then homography: " + rec.message;
+  }
   result.parallax_deg = rec.check.parallax_deg;
   if (!rec.ok) {
-    result.message =
-        std::string(use_h ? "homography" : "fundamental") + " (S_H / (S_H + S_F) = " + Num(ratio) + "): " + rec.message;
+    result.failure = rec.failure;
+    result.message = std::move(tried);
     return result;
   }
   result.model = use_h ? TwoViewModel::kHomography : TwoViewModel::kFundamental;

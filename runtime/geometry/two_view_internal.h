@@ -58,6 +58,7 @@ struct Motion {
 
 struct Reconstruction {
   bool ok = false;
+  TwoViewFailure failure = TwoViewFailure::kNone;
   std::string message;
   Motion motion{Matrix3d::Identity(), Vector3d::Zero()};
   RtCheck check;

@@ -127,7 +127,10 @@ Reconstruction ReconstructHomography(const ModelFit& fit, const Matrix3d& K, con
                                      const TwoViewOptions& options) {
   Reconstruction rec;
   std::array<Motion, 8> solutions;
-  if (!DecomposeHomography(K.inverse() * fit.M21 * K, &solutions, &rec.message)) return rec;
+  if (!DecomposeHomography(K.inverse() * fit.M21 * K, &solutions, &rec.message)) {
+    rec.failure = TwoViewFailure::kPureRotation;
+    return rec;
+  }
   const int n_inliers = CountInliers(fit.inliers);
   const double th2 = 4.0 * options.sigma * options.sigma;
   int second_good = 0;
@@ -143,17 +146,21 @@ Reconstruction ReconstructHomography(const ModelFit& fit, const Matrix3d& K, con
     }
   }
   if (best_index < 0) {
+    rec.failure = TwoViewFailure::kNoTriangulation;
     rec.message = "none of the 8 solutions triangulates a point (" + std::to_string(n_inliers) + " inliers)";
     return rec;
   }
   const RtCheck& best = rec.check;
   if (!(second_good < 0.75 * best.num_good)) {
+    rec.failure = TwoViewFailure::kAmbiguous;
     rec.message = "no clear winner among the 8 solutions (best " + Counts(best, n_inliers) + "; second " +
                   std::to_string(second_good) + " good points): low parallax or ambiguous geometry";
   } else if (!(best.parallax_deg >= options.min_parallax_deg)) {
+    rec.failure = TwoViewFailure::kLowParallax;
     rec.message =
         "parallax too low: " + Counts(best, n_inliers) + ", need >= " + Num(options.min_parallax_deg) + " deg";
   } else if (!(best.num_good > options.min_triangulated && best.num_good > 0.9 * n_inliers)) {
+    rec.failure = TwoViewFailure::kTooFewTriangulated;
     rec.message = "too few triangulated: " + Counts(best, n_inliers) + ", need > " +
                   std::to_string(options.min_triangulated) + " and > 90% of the inliers";
   } else {
@@ -182,11 +189,14 @@ Reconstruction ReconstructFundamental(const ModelFit& fit, const Matrix3d& K, co
   const auto similar =
       std::count_if(checks.begin(), checks.end(), [&](const RtCheck& ch) { return ch.num_good > 0.7 * best.num_good; });
   if (best.num_good < min_good) {
+    rec.failure = TwoViewFailure::kTooFewTriangulated;
     rec.message = "too few triangulated: " + Counts(best, n_inliers) + ", need >= " + std::to_string(min_good);
   } else if (similar > 1) {
+    rec.failure = TwoViewFailure::kAmbiguous;
     rec.message = "no clear winner among the 4 solutions (best " + Counts(best, n_inliers) + "; " +
                   std::to_string(similar) + " within 70% of it): low parallax or ambiguous geometry";
   } else if (!(best.parallax_deg > options.min_parallax_deg)) {
+    rec.failure = TwoViewFailure::kLowParallax;
     rec.message = "parallax too low: " + Counts(best, n_inliers) + ", need > " + Num(options.min_parallax_deg) + " deg";
   } else {
     rec.ok = true;

@@ -86,7 +86,7 @@ std::string FramesCsv(const Outputs& out) {
   std::ostringstream s;
   s << "index,timestamp_ns,state,tracked,map_id,method,keyframe,matches,local_map_points,orb_ms,matching_ms,pose_ms,"
        "keyframe_ms,mapping_ms,total_ms,saliency_ms,saliency_age,entropy_h,entropy_alpha,init_step,init_reference,"
-       "init_matches,init_parallax_deg,init_h_ratio\n";
+       "init_matches,init_parallax_deg,init_h_ratio,init_failure\n";
   char buf[256];
   for (const tracking::FrameResult& f : out.frames) {
     std::snprintf(buf, sizeof(buf), "%lld,%lld,%s,%d,%d,%s,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,",
@@ -96,21 +96,22 @@ std::string FramesCsv(const Outputs& out) {
                   f.timings.pose_ms, f.timings.keyframe_ms, f.timings.mapping_ms, f.timings.total_ms,
                   f.timings.saliency_ms, f.saliency_age);
     s << buf << OptionalField(f.entropy.h) << ',' << OptionalField(f.entropy.alpha) << ',';
-    // While initialising: the initialiser's step, its reference and matches, and the two-view solve's parallax
-    // and S_H / (S_H + S_F) when one ran (issue 15's per-frame table of why initialisation waits).
+    // While initialising: the initialiser's step, its reference and matches, and the two-view solve's parallax,
+    // S_H / (S_H + S_F) and why it failed when one ran (issue 15's per-frame table of why initialisation waits).
     if (f.init_attempt) {
       const tracking::InitAttempt& a = *f.init_attempt;
       std::snprintf(buf, sizeof(buf), "%s,%lld,%d,", tracking::InitStepName(a.step),
                     static_cast<long long>(a.reference_index), a.matches);
       s << buf;
       if (a.solved) {
-        std::snprintf(buf, sizeof(buf), "%.4f,%.4f", a.parallax_deg, a.h_ratio);
+        std::snprintf(buf, sizeof(buf), "%.4f,%.4f,", a.parallax_deg, a.h_ratio);
         s << buf;
+        if (a.failure != geometry::TwoViewFailure::kNone) s << geometry::TwoViewFailureName(a.failure);
       } else {
-        s << ',';
+        s << ",,";
       }
     } else {
-      s << ",,,,";
+      s << ",,,,,";
     }
     s << '\n';
   }

@@ -77,6 +77,7 @@ InitStep TwoViewInitializer::Add(const TrackedFrame& frame, int map_id, KeyFrame
   last_attempt_.solved = true;
   last_attempt_.parallax_deg = two_view->parallax_deg;
   last_attempt_.h_ratio = scores > 0 ? two_view->score_h / scores : 0;
+  last_attempt_.failure = two_view->failure;
   if (two_view->model == geometry::TwoViewModel::kNone) return InitStep::kSolveFailed;
   last_attempt_.step = InitStep::kMapMade;
 

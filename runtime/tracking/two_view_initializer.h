@@ -48,7 +48,8 @@ struct InitAttempt {
   int matches = 0;                    // level-0 matches to the reference (0 when none were searched)
   bool solved = false;                // a two-view solve ran: parallax_deg and h_ratio are set
   double parallax_deg = 0;            // of the chosen model's best hypothesis (two_view.h)
-  double h_ratio = 0;                 // S_H / (S_H + S_F); H is chosen above 0.40
+  double h_ratio = 0;                 // S_H / (S_H + S_F); H is chosen above 0.50
+  geometry::TwoViewFailure failure = geometry::TwoViewFailure::kNone;  // why the solve failed (kSolveFailed)
 };
 struct InitTimings {
   double matching_ms = 0;

@@ -197,12 +197,15 @@ TEST(InitializeTwoView, GeneralSceneChoosesFundamental) {
   ExpectAccurate(s, *r, e);
 }
 
+// A plane fits both models about equally (R_H between 0.40 and 0.50): F is tried first, fails (its points do not
+// triangulate), and H makes the map.
 TEST(InitializeTwoView, PlanarSceneChoosesHomography) {
   const Scene s = MakeScene(SidewaysMotion(0.6), 300, 0.5, 0.10, 12, Plane());
   const auto r = RunInit(s);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_EQ(r->model, TwoViewModel::kHomography) << r->message;
   EXPECT_GT(r->score_h / (r->score_h + r->score_f), 0.40);
+  EXPECT_EQ(r->failure, TwoViewFailure::kNone);
   const Errors e = Measure(s, *r);
   Report("planar", *r, e);
   ExpectAccurate(s, *r, e);
@@ -219,6 +222,8 @@ TEST(InitializeTwoView, PureRotationAndTinyBaselineFailOnParallax) {
   ASSERT_TRUE(exact.ok());
   EXPECT_EQ(exact->model, TwoViewModel::kNone);
   EXPECT_NE(exact->message.find("pure rotation, no parallax"), std::string::npos) << exact->message;
+  EXPECT_EQ(exact->failure, TwoViewFailure::kPureRotation);
+  EXPECT_EQ(TwoViewFailureName(exact->failure), "pure_rotation");
   for (const Scene* s : {&rot, &tiny, &tiny_plane}) {
     const auto r = RunInit(*s);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
@@ -298,6 +303,9 @@ TEST(InitializeTwoView, BadInputIsAnError) {
   bad = {};
   bad.h_score_ratio = 1.5;
   EXPECT_EQ(bad.Validate().message(), "TwoViewOptions.h_score_ratio: must be in [0, 1], got 1.5");
+  bad = {};
+  bad.f_first_ratio = 0.6;
+  EXPECT_EQ(bad.Validate().message(), "TwoViewOptions.f_first_ratio: must be in [0, h_score_ratio], got 0.6");
   bad = {};
   bad.min_parallax_deg = -1.0;
   EXPECT_EQ(bad.Validate().message(), "TwoViewOptions.min_parallax_deg: must be in [0, 90), got -1");

@@ -89,6 +89,7 @@ TEST(TwoViewInitializer, BuildsTheInitialMapOfTwoFramesOfAKnownScene) {
   EXPECT_EQ(init.last_attempt().matches, 300);
   EXPECT_TRUE(init.last_attempt().solved);
   EXPECT_GT(init.last_attempt().parallax_deg, 1.0);
+  EXPECT_EQ(init.last_attempt().failure, geometry::TwoViewFailure::kNone);
   EXPECT_FALSE(init.has_reference());
   EXPECT_EQ(ids.peek(), 7);
 
@@ -189,6 +190,10 @@ TEST(TwoViewInitializer, AFailedSolveKeepsTheReferenceForTheNextFrame) {
   TrackedFrame again = s.f1;
   again.index = 11;
   EXPECT_EQ(init.Add(again, 0, &ids, &message, &timings), InitStep::kSolveFailed);
+  // The same image again: no parallax, and frames.csv says why the solve failed.
+  EXPECT_TRUE(init.last_attempt().solved);
+  EXPECT_NE(init.last_attempt().failure, geometry::TwoViewFailure::kNone);
+  EXPECT_NE(init.last_attempt().failure, geometry::TwoViewFailure::kTooFewMatches);
   EXPECT_TRUE(init.has_reference());
   EXPECT_EQ(init.reference_index(), 10);
   EXPECT_EQ(ids.peek(), 0);
