@@ -4,10 +4,12 @@
 #include <signal.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <thread>
 
+#include "kernels/common/format.h"
 #include "runtime/apps/cli.h"
 #include "runtime/apps/commands.h"
 #include "runtime/apps/model_files.h"
@@ -65,7 +67,7 @@ CommandText RunCommandText() {
   t.usage =
       "attslam run [SEQUENCE_DIR] [--config settings.yaml] [--out DIR] [--threads 1|2] [--max-frames N] "
       "[--seed N] [--saliency SOURCE] [--saliency-floor B] [--entropy off|veto|trigger|both] [--entropy-threshold X] "
-      "[--skip-bad-frames] [--loop N]";
+      "[--skip-bad-frames] [--loop N] [--realtime [--rate X] [--realtime-policy drop|queue:N]]";
   t.description =
       "Tracks every frame of a EuRoC ASL (mav0/cam0) or TUM RGB-D folder and maps it: ORB features, two-view\n"
       "initialisation, motion-model / reference-keyframe / local-map tracking, local mapping with weighted local\n"
@@ -73,7 +75,8 @@ CommandText RunCommandText() {
       "(attslam synth --realistic: repeated textures, exposure steps, blur, noise, a hand-held start).\n"
       "Writes OUT/trajectory.txt (TUM, camera frame, every tracked frame), OUT/keyframes.txt, OUT/frames.csv\n"
       "(per-frame state, stage times, pose entropy H and entropy ratio alpha; while initialising the step, its\n"
-      "reference frame, matches, two-view parallax and S_H/(S_H+S_F)), OUT/keyframe_entropy.csv (each\n"
+      "reference frame, matches, two-view parallax, S_H/(S_H+S_F) and why the solve failed; under --realtime\n"
+      "the frames dropped before it, its queue wait and latency), OUT/keyframe_entropy.csv (each\n"
       "keyframe's pose covariance log-determinant and entropy) and OUT/stats.json (counts, tracking-time\n"
       "statistics, the entropy criterion's counts and beta, and the Sim(3) ATE when the sequence has ground truth).\n"
       "--entropy veto (Attention-SLAM) blocks keyframes whose entropy ratio is above the threshold; trigger adds\n"
@@ -82,7 +85,11 @@ CommandText RunCommandText() {
       "mapping on its own thread. Ctrl-C stops after the current frame and still writes everything.\n"
       "A frame that cannot be read stops the run with an error naming its file (exit 1, outputs written), or is\n"
       "skipped with a warning under --skip-bad-frames. Each output is written whole or not at all, stats.json last:\n"
-      "a folder with stats.json holds one complete run.";
+      "a folder with stats.json holds one complete run.\n"
+      "--realtime delivers each frame at its timestamp (x --rate) as a camera would, instead of as fast as\n"
+      "tracking goes; a frame arriving while tracking is busy waits in a queue (--realtime-policy queue:N) or,\n"
+      "by default, only the newest waits and older ones are dropped (drop, ORB-SLAM's live behaviour); drops,\n"
+      "queue waits and end-to-end latency go into frames.csv and stats.json \"realtime\".";
   return t;
 }
 
@@ -147,6 +154,18 @@ int RunRun(const std::vector<std::string>& argv) {
   app.add_flag("--skip-bad-frames", o.skip_bad_frames,
                "skip a frame whose image is missing, unreadable or of the wrong size, with a warning (counted in "
                "stats.json), instead of stopping the run there with an error");
+  app.add_flag("--realtime", o.realtime.enabled,
+               "deliver the frames at their timestamps (a camera's rate) instead of as fast as tracking goes");
+  app.add_option("--rate", o.realtime.rate, "replay speed of --realtime: 2 is twice the recorded rate")
+      ->type_name("X")
+      ->check(ExpectNumber())
+      ->capture_default_str();
+  std::string realtime_policy = "drop";
+  app.add_option("--realtime-policy", realtime_policy,
+                 "a frame arriving while tracking is busy: drop (only the newest waits) or queue:N (the N newest "
+                 "wait)")
+      ->type_name("POLICY")
+      ->capture_default_str();
   app.add_flag("--json", json, "print stats.json instead of the summary");
   if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
   Result<saliency::SaliencySpec> saliency_spec = saliency::SaliencySpec::Parse(saliency_name);
@@ -176,6 +195,20 @@ int RunRun(const std::vector<std::string>& argv) {
       PrintError("run", Status::InvalidArgument("--entropy-threshold: " + st.message()));
       return kExitUsage;
     }
+  }
+  if ((app.count("--rate") > 0 || app.count("--realtime-policy") > 0) && !o.realtime.enabled) {
+    PrintError("run", Status::InvalidArgument("--rate and --realtime-policy need --realtime"));
+    return kExitUsage;
+  }
+  if (Result<int> depth = slam::ParseRealtimePolicy(realtime_policy); depth.ok()) {
+    o.realtime.queue_depth = *depth;
+  } else {
+    PrintError("run", depth.status().WithContext("--realtime-policy"));
+    return kExitUsage;
+  }
+  if (!(o.realtime.rate > 0 && std::isfinite(o.realtime.rate))) {
+    PrintError("run", Status::InvalidArgument("--rate: must be > 0, got " + MessageNumber(o.realtime.rate)));
+    return kExitUsage;
   }
   if (o.threads != 1 && o.threads != 2) {
     PrintError("run", Status::InvalidArgument("--threads: expected 1 or 2, got " + std::to_string(o.threads)));
@@ -238,6 +271,10 @@ int RunRun(const std::vector<std::string>& argv) {
     } else {
       std::printf("frames %lld: never initialised (a monocular camera must translate to see depth)\n",
                   static_cast<long long>(r->frames));
+    }
+    if (o.realtime.enabled) {
+      std::printf("realtime replay at %gx, %s: %lld frames dropped\n", o.realtime.rate,
+                  o.realtime.PolicyName().c_str(), static_cast<long long>(r->frames_dropped));
     }
     std::printf("keyframes %d, map points %d, resets %d, recoveries %d\n", r->keyframes, r->map_points, r->resets,
                 r->recoveries);

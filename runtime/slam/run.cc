@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -47,8 +48,16 @@ nlohmann::json TimeStats(std::vector<double> v) {
           {"max", v.empty() ? 0.0 : v.back()}};
 }
 
+// How a frame of a realtime replay (RunOptions::realtime) was delivered.
+struct ReplayTiming {
+  int dropped_before = 0;  // frames dropped just before this one (the queue overflowed while tracking was busy)
+  double queue_wait_ms = 0;  // from its arrival until tracking took it
+  double latency_ms = 0;     // from its arrival until its pose was out (end-to-end)
+};
+
 struct Outputs {
   std::vector<tracking::FrameResult> frames;
+  std::vector<ReplayTiming> replay;  // per frame, in a realtime replay; empty otherwise
   std::vector<mapping::KeyFrameRecord> keyframes;
 };
 
@@ -86,9 +95,10 @@ std::string FramesCsv(const Outputs& out) {
   std::ostringstream s;
   s << "index,timestamp_ns,state,tracked,map_id,method,keyframe,matches,local_map_points,orb_ms,matching_ms,pose_ms,"
        "keyframe_ms,mapping_ms,total_ms,saliency_ms,saliency_age,entropy_h,entropy_alpha,init_step,init_reference,"
-       "init_matches,init_parallax_deg,init_h_ratio,init_failure\n";
+       "init_matches,init_parallax_deg,init_h_ratio,init_failure,dropped_before,queue_wait_ms,latency_ms\n";
   char buf[256];
-  for (const tracking::FrameResult& f : out.frames) {
+  for (std::size_t i = 0; i < out.frames.size(); ++i) {
+    const tracking::FrameResult& f = out.frames[i];
     std::snprintf(buf, sizeof(buf), "%lld,%lld,%s,%d,%d,%s,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,",
                   static_cast<long long>(f.index), static_cast<long long>(f.stamp),
                   std::string(tracking::TrackingStateName(f.state)).c_str(), f.tracked ? 1 : 0, f.map_id, f.method,
@@ -112,6 +122,13 @@ std::string FramesCsv(const Outputs& out) {
       }
     } else {
       s << ",,,,,";
+    }
+    if (i < out.replay.size()) {
+      const ReplayTiming& r = out.replay[i];
+      std::snprintf(buf, sizeof(buf), ",%d,%.4f,%.4f", r.dropped_before, r.queue_wait_ms, r.latency_ms);
+      s << buf;
+    } else {
+      s << ",,,";
     }
     s << '\n';
   }
@@ -281,14 +298,43 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   nlohmann::json skipped = nlohmann::json::array();
   nlohmann::json loops = nlohmann::json::array();
   std::size_t loop_first_result = 0;  // out.frames index where the current loop starts
+  const auto stamp_of = [&](std::int64_t i) {
+    return sequence.frames[static_cast<std::size_t>(i % per_loop)].t_ns + (i / per_loop) * loop_period;
+  };
   const SteadyClock::time_point run_start = SteadyClock::now();
+  std::optional<ReplayPacer> pacer;
+  if (options.realtime.enabled && total > 0) {
+    ATTSLAM_RETURN_IF_ERROR(options.realtime.Validate());
+    pacer.emplace(options.realtime, stamp_of(0), run_start);
+    out.replay.reserve(static_cast<std::size_t>(total));
+  }
+  int dropped_since_last = 0;
+  nlohmann::json dropped = nlohmann::json::array();  // the first kSkippedListed dropped frames
   for (std::int64_t i = 0; i < total; ++i) {
     if (stop != nullptr && stop->load(std::memory_order_relaxed)) {
       summary.stopped = true;
       break;
     }
     const std::size_t k = static_cast<std::size_t>(i % per_loop);  // the frame of the sequence
-    const TimestampNs stamp = sequence.frames[k].t_ns + (i / per_loop) * loop_period;
+    const TimestampNs stamp = stamp_of(i);
+    ReplayTiming replay;
+    if (pacer) {
+      const std::int64_t later = i + pacer->queue_depth();
+      if (pacer->Dropped(later < total ? std::optional<TimestampNs>(stamp_of(later)) : std::nullopt,
+                         SteadyClock::now())) {
+        ++summary.frames_dropped;
+        ++dropped_since_last;
+        if (dropped.size() < kSkippedListed) dropped.push_back(i);
+        if (static_cast<std::int64_t>(k) == per_loop - 1) {
+          loops.push_back(LoopStats(static_cast<int>(i / per_loop), out.frames, loop_first_result, false));
+          loop_first_result = out.frames.size();
+        }
+        if (progress) progress(i + 1, total);
+        continue;
+      }
+      replay.dropped_before = std::exchange(dropped_since_last, 0);
+      replay.queue_wait_ms = pacer->WaitForArrival(stamp, stop);
+    }
     Result<cv::Mat> image = sequence.LoadImage(k);
     if (!image.ok()) {
       if (!options.skip_bad_frames) {
@@ -306,6 +352,10 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
         break;
       }
       out.frames.push_back(*r);
+      if (pacer) {
+        replay.latency_ms = std::chrono::duration<double, std::milli>(SteadyClock::now() - pacer->Arrival(stamp)).count();
+        out.replay.push_back(replay);
+      }
     }
     if (static_cast<std::int64_t>(k) == per_loop - 1) {
       loops.push_back(LoopStats(static_cast<int>(i / per_loop), out.frames, loop_first_result, false));
@@ -406,6 +456,19 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   j["map_points"] = summary.map_points;
   j["stopped_early"] = summary.stopped;
   j["input_error"] = input_error.ok() ? "" : input_error.message();
+  if (pacer) {
+    std::vector<double> wait_ms, latency_ms;
+    for (const ReplayTiming& r : out.replay) {
+      wait_ms.push_back(r.queue_wait_ms);
+      latency_ms.push_back(r.latency_ms);
+    }
+    j["realtime"] = {{"rate", options.realtime.rate},
+                     {"policy", options.realtime.PolicyName()},
+                     {"frames_dropped", summary.frames_dropped},
+                     {"dropped", dropped},
+                     {"queue_wait_ms", TimeStats(std::move(wait_ms))},
+                     {"latency_ms", TimeStats(std::move(latency_ms))}};
+  }
   // Mean tracking time as the Attention-SLAM paper defines it: total tracking time / frames.
   j["tracking_time_ms"] = TimeStats(total_ms);
   j["tracking_time_ms"]["total"] = std::accumulate(total_ms.begin(), total_ms.end(), 0.0);

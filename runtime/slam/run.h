@@ -27,6 +27,7 @@
 #include <string>
 
 #include "kernels/common/status.h"
+#include "runtime/slam/replay_pacer.h"
 #include "runtime/slam/system.h"
 
 namespace attslam::slam {
@@ -55,6 +56,9 @@ struct RunOptions {
   // whole. true: the frame is skipped with a warning, counted in stats.json ("frames_skipped"), and the run goes on,
   // as a live camera that drops a frame.
   bool skip_bad_frames = false;
+  // Frames delivered at their stamps (replay_pacer.h) instead of as fast as tracking goes; dropped frames, queue
+  // waits and end-to-end latency go into frames.csv and stats.json ("realtime").
+  RealtimeOptions realtime;
   // Receives each warning when it happens (a skipped frame); may be empty.
   std::function<void(const std::string&)> warn;
 };
@@ -62,6 +66,7 @@ struct RunOptions {
 struct RunSummary {
   std::int64_t frames = 0;          // frames tracked (processed), skipped ones excluded
   std::int64_t frames_skipped = 0;  // bad frames skipped (skip_bad_frames)
+  std::int64_t frames_dropped = 0;  // frames a realtime replay dropped (tracking was busy)
   std::int64_t tracked_frames = 0;
   std::int64_t initialized_at_frame = -1;
   double initialized_at_s = -1;  // seconds from the first frame

@@ -17,6 +17,7 @@ attslam_add_test(test_slam_tracking_allocation SOURCES tracking_allocation_test.
 attslam_add_test(test_slam_tracking_protocol SOURCES tracking_protocol_test.cc LIBS attslam::runtime
                  LABEL integration STRESS)
 attslam_add_test(test_slam_saliency_stage SOURCES saliency_stage_test.cc LIBS attslam::runtime LABEL unit STRESS)
+attslam_add_test(test_slam_replay_pacer SOURCES replay_pacer_test.cc LIBS attslam::runtime LABEL unit)
 
 # Result digests of `attslam run --threads 1` (run_digest.cmake): a refactor keeps them; a change of behaviour
 # updates them in a commit of its own that gives the reason. Values: trajectory.txt;keyframes.txt;stats.json.

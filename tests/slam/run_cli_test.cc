@@ -102,6 +102,64 @@ TEST(RunCli, BadEntropyOptionsNameTheFlag) {
   fs::remove_all(dir);
 }
 
+nlohmann::json ReadJson(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return nlohmann::json::parse(s.str());
+}
+
+// --realtime: every frame is either tracked or dropped; with a queue deeper than the run nothing is dropped, and
+// frames.csv gives each frame's queue wait and latency (a latency covers the wait). Bad flags exit 2 naming them.
+TEST(RunCli, RealtimeReplayTracksOrDropsEveryFrameAndReportsLatency) {
+  const fs::path dir = TempDir("realtime");
+  const std::string sequence = (dir / "first" / "sequence").string();
+  CliRun r = Attslam("--out " + (dir / "first").string() + " --max-frames 60 --realtime --rate 10");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("realtime replay at 10x, drop:"), std::string::npos) << r.out;
+  nlohmann::json stats = ReadJson(dir / "first" / "stats.json");
+  EXPECT_EQ(stats["frames"].get<int>() + stats["realtime"]["frames_dropped"].get<int>(), 60);
+  EXPECT_EQ(stats["realtime"]["policy"], "drop");
+  EXPECT_EQ(stats["realtime"]["rate"].get<double>(), 10.0);
+
+  r = Attslam(sequence + " --max-frames 60 --out " + (dir / "queue").string() +
+              " --realtime --rate 10 --realtime-policy queue:1000");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  stats = ReadJson(dir / "queue" / "stats.json");
+  EXPECT_EQ(stats["frames"].get<int>(), 60);
+  EXPECT_EQ(stats["realtime"]["frames_dropped"].get<int>(), 0);
+  EXPECT_EQ(stats["realtime"]["policy"], "queue:1000");
+  EXPECT_GE(stats["realtime"]["latency_ms"]["median"].get<double>(), 0.0);
+  std::ifstream csv(dir / "queue" / "frames.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  ASSERT_NE(header.find(",dropped_before,queue_wait_ms,latency_ms"), std::string::npos) << header;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    const std::size_t c3 = line.rfind(','), c2 = line.rfind(',', c3 - 1), c1 = line.rfind(',', c2 - 1);
+    EXPECT_EQ(line.substr(c1 + 1, c2 - c1 - 1), "0") << line;
+    const double wait = std::stod(line.substr(c2 + 1, c3 - c2 - 1)), latency = std::stod(line.substr(c3 + 1));
+    EXPECT_GE(wait, 0.0) << line;
+    EXPECT_GE(latency, wait) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 60);
+
+  const std::string out = " --out " + (dir / "bad").string();
+  r = Attslam(sequence + out + " --realtime --rate 0");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--rate: must be > 0, got 0"), std::string::npos) << r.out;
+  r = Attslam(sequence + out + " --rate 2");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--rate and --realtime-policy need --realtime"), std::string::npos) << r.out;
+  r = Attslam(sequence + out + " --realtime --realtime-policy queue:0");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--realtime-policy: expected drop or queue:N with N >= 1, got 'queue:0'"), std::string::npos)
+      << r.out;
+  EXPECT_FALSE(fs::exists(dir / "bad")) << "nothing runs on a bad command line";
+  fs::remove_all(dir);
+}
+
 TEST(RunCli, CtrlCStopsAndStillWritesEverything) {
   const fs::path dir = TempDir("sigint");
   // The built-in sequence, rendered by the command itself, then tracked; SIGINT arrives while tracking.
