@@ -273,8 +273,8 @@ int RunRun(const std::vector<std::string>& argv) {
                   static_cast<long long>(r->frames));
     }
     if (o.realtime.enabled) {
-      std::printf("realtime replay at %gx, %s: %lld frames dropped\n", o.realtime.rate,
-                  o.realtime.PolicyName().c_str(), static_cast<long long>(r->frames_dropped));
+      std::printf("realtime replay at %gx, %s: %lld frames dropped\n", o.realtime.rate, o.realtime.PolicyName().c_str(),
+                  static_cast<long long>(r->frames_dropped));
     }
     std::printf("keyframes %d, map points %d, resets %d, recoveries %d\n", r->keyframes, r->map_points, r->resets,
                 r->recoveries);

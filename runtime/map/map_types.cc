@@ -1,6 +1,7 @@
 #include "runtime/map/map_types.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 namespace attslam::map {
 
@@ -126,13 +127,38 @@ MapPoint* Map::Merge(MapPoint* a, MapPoint* b) {
   keep->found += drop->found;
   drop->observations.clear();
   drop->bad = true;
+  drop->replaced_by = keep;
   --good_points_;
   return keep;
+}
+
+SE3d KeyFrame::FinalPose() const {
+  // Parents are keyframes that were good when the child was erased, so they are erased later if at all: the chain
+  // has no cycle and ends at a good keyframe or one erased without a neighbour.
+  SE3d T_c_x;
+  const KeyFrame* kf = this;
+  while (kf->bad && kf->parent != nullptr) {
+    T_c_x = T_c_x * kf->T_c_parent;
+    kf = kf->parent;
+  }
+  return T_c_x * kf->T_c_w;
 }
 
 void Map::EraseKeyFrame(KeyFrame* kf) {
   if (kf->bad || kf->fixed_forever) return;
   kf->bad = true;
+  // The parent: the nearest good neighbour in time rather than the heaviest edge, which early on is keyframe 1 or 2
+  // of the map, seconds away (a relative pose over a long span keeps more of the map's distortion at this moment).
+  for (const auto& [other, w] : kf->ordered) {
+    if (other->bad) continue;
+    const auto gap = [kf](const KeyFrame* o) { return std::llabs(o->data->frame_index - kf->data->frame_index); };
+    if (kf->parent == nullptr || gap(other) < gap(kf->parent)) kf->parent = other;
+  }
+  if (kf->parent != nullptr) kf->T_c_parent = kf->T_c_w * kf->parent->T_c_w.inverse();
+  for (std::size_t i = 0; i < kf->points.size(); ++i) {
+    if (kf->points[i] != nullptr && !kf->points[i]->bad)
+      kf->points_at_erase.emplace_back(static_cast<int>(i), kf->points[i]);
+  }
   for (auto& [other, w] : kf->connections) {
     other->connections.erase(kf);
     RebuildOrdered(other);

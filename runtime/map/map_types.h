@@ -49,8 +49,18 @@ struct KeyFrame {
   std::vector<std::pair<KeyFrame*, int>> ordered;
   bool bad = false;
   bool fixed_forever = false;  // the first keyframe of a map: the gauge, never culled
+  // Set when it is erased (culled): the good keyframe of its `ordered` list nearest to it in frame index
+  // then, the heavier edge on a tie, and its pose relative to it, T_c_parent = T_c_w T_parent_w^-1. Its final pose is T_c_parent times the parent's final pose (ORB-SLAM's
+  // SaveTrajectory walks the same chain), so the frames tracked against it follow later corrections of the map.
+  KeyFrame* parent = nullptr;
+  SE3d T_c_parent;
+  // Also set when it is erased: the (keypoint, point) pairs it observed then, so that its final pose can be solved
+  // again against where those points end up (mapping/final_poses.h).
+  std::vector<std::pair<int, MapPoint*>> points_at_erase;
 
   KeyFrameId id() const { return data->id; }
+  // T_c_w, or for an erased keyframe the pose its parent chain gives (its own last T_c_w without a parent).
+  SE3d FinalPose() const;
   Eigen::Vector3d center() const { return T_c_w.inverse().translation(); }
   // The best `n` covisible keyframes (all when n < 0) with weight >= min_weight.
   std::vector<KeyFrame*> BestCovisible(int n, int min_weight = 0) const;
@@ -69,6 +79,7 @@ struct MapPoint {
   int visible = 1;  // frames whose frustum held it, and frames that matched it (tracking's counts): culling
   int found = 1;    // drops recent points found in less than 25 % of the frames that should have seen them
   bool bad = false;
+  MapPoint* replaced_by = nullptr;  // the point it was merged into (Map::Merge), if it was
 
   double FoundRatio() const { return static_cast<double>(found) / visible; }
   int ObservationIndex(const KeyFrame* kf) const;  // keypoint index in kf, or -1

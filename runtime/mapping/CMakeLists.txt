@@ -1,5 +1,6 @@
 # runtime/mapping: local mapping, the map's only writer; LocalMapper composes the parts in the order of ORB-SLAM's
-# LocalMapping (insertion, recent-point culling, triangulation, fusion, local BA, keyframe culling).
+# LocalMapping (insertion, recent-point culling, triangulation, fusion, local BA, keyframe culling);
+# final_poses.cc settles culled keyframes against the final map for the trajectory output.
 attslam_add_layer(mapping
   SOURCES
     local_mapper.cc
@@ -10,4 +11,5 @@ attslam_add_layer(mapping
     fusion.cc
     local_ba.cc
     keyframe_culling.cc
+    final_poses.cc
   LAYERS core frontend geometry map matching pipeline)

@@ -21,9 +21,10 @@ struct Overloaded : Handlers... {
 template <class... Handlers>
 Overloaded(Handlers...) -> Overloaded<Handlers...>;
 
-void AppendKeyFrameRecords(const map::Map& m, std::vector<KeyFrameRecord>* out) {
+void AppendKeyFrameRecords(const map::Map& m, FinalPoseSolver* final_poses, std::vector<KeyFrameRecord>* out) {
   for (const auto& kf : m.keyframes()) {
-    out->push_back({m.map_id(), kf->id(), kf->data->frame_index, kf->data->stamp, kf->T_c_w, kf->bad});
+    out->push_back(
+        {m.map_id(), kf->id(), kf->data->frame_index, kf->data->stamp, final_poses->FinalPose(*kf), kf->bad});
   }
 }
 
@@ -57,7 +58,8 @@ LocalMapper::LocalMapper(const LocalMapperOptions& options, const Camera& camera
       triangulator_(camera, pyramid, isa, options.triangulation_neighbours, options.triangulation_ratio,
                     options.triangulation_min_baseline),
       fuser_(camera, pyramid, isa, options.fusion_neighbours, options.fusion_second_neighbours),
-      bundle_adjuster_(camera, pyramid) {}
+      bundle_adjuster_(camera, pyramid),
+      final_poses_({camera.fx(), camera.fy(), camera.cx(), camera.cy()}, pyramid) {}
 
 LocalMapper::~LocalMapper() = default;
 
@@ -77,7 +79,7 @@ void LocalMapper::StartMap(int map_id) {
   if (map_ && map_->map_id() == map_id) {
     if (map_->keyframes().empty()) return;
   }
-  if (map_ && !map_->keyframes().empty()) AppendKeyFrameRecords(*map_, &finished_keyframes_);
+  if (map_ && !map_->keyframes().empty()) AppendKeyFrameRecords(*map_, &final_poses_, &finished_keyframes_);
   map_ = std::make_unique<map::Map>(map_id);
   recent_points_.Clear();
 }
@@ -166,7 +168,8 @@ void LocalMapper::PublishEmpty(int map_id) {
 
 std::vector<KeyFrameRecord> LocalMapper::KeyFrames() const {
   std::vector<KeyFrameRecord> out = finished_keyframes_;
-  if (map_) AppendKeyFrameRecords(*map_, &out);
+  FinalPoseSolver final_poses = final_poses_;  // its scratch is the only state
+  if (map_) AppendKeyFrameRecords(*map_, &final_poses, &out);
   return out;
 }
 

@@ -31,6 +31,7 @@
 #include "runtime/map/local_map_snapshot.h"
 #include "runtime/map/map_types.h"
 #include "runtime/map/messages.h"
+#include "runtime/mapping/final_poses.h"
 #include "runtime/mapping/fusion.h"
 #include "runtime/mapping/local_ba.h"
 #include "runtime/mapping/point_refresh.h"
@@ -75,7 +76,8 @@ struct MappingStats {
   double ba_ms = 0;
 };
 
-// A keyframe of any map at the end of the run, with its final pose.
+// A keyframe of any map at the end of the run, with its final pose (a culled one's solved again against the final
+// map, mapping/final_poses.h).
 struct KeyFrameRecord {
   int map_id = 0;
   map::KeyFrameId id = map::kNoId;
@@ -128,6 +130,7 @@ class LocalMapper {
   PointFuser fuser_;
   WindowBundleAdjuster bundle_adjuster_;
   RecentPoints recent_points_;
+  FinalPoseSolver final_poses_;
 
   std::unique_ptr<map::Map> map_;
   // The keyframes of the maps given up by a reset, with their final poses, for the output. The maps themselves

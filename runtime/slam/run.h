@@ -1,7 +1,8 @@
 // `attslam run` as a library call: a sequence folder in, SLAM outputs out.
 //
-//   OUT/trajectory.txt  every tracked frame, TUM format, T_w_c of the camera; a frame's pose follows its reference
-//                       keyframe's final pose (T_w_c = (T_c_r T_r_w)^-1), as ORB-SLAM saves trajectories
+//   OUT/trajectory.txt  every tracked frame, TUM format, T_w_c of the camera; a frame's pose follows the final pose
+//                       of the newest keyframe when it was tracked (T_w_c = (T_c_r T_r_w)^-1, as ORB-SLAM saves
+//                       trajectories; a culled keyframe's pose solved again against the final map)
 //   OUT/keyframes.txt   the keyframes left at the end, TUM format
 //   OUT/frames.csv      one row per frame: state, method, matches, keyframe flag, per-stage times, saliency map age,
 //                       the pose entropy H and the entropy ratio alpha (empty when not computed)

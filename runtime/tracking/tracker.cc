@@ -266,10 +266,16 @@ void Tracker::Tracked(FrameResult* result) {
   current_.StoreIds(snapshot);
   result->map_keyframes = snapshot.map_keyframes;
   result->map_points = snapshot.map_points;
-  const int ref_slot = ReferenceKeyFrameSlot();
-  if (ref_slot >= 0) {
-    result->reference_kf = snapshot.keyframes[ref_slot].id;
-    result->T_c_r = current_.T_c_w * snapshot.keyframes[ref_slot].T_c_w.inverse();
+  // The trajectory's anchor: the newest keyframe mapping has processed, rather than the one sharing the most
+  // points (ORB-SLAM's reference, which early on is often keyframe 1 or 2, seconds away). The pose relative to a
+  // keyframe a few frames back holds however mapping later corrects the map around it; relative to a distant one
+  // it keeps the distortion the map had while the frame was tracked (measured: 5 degrees, 0.14 m ATE, on a
+  // shared-renderer V2_01 whose early map was corrected later, with every keyframe's final pose within 0.15 deg).
+  const int anchor = snapshot.map_id == state_.map_id() && snapshot.reference_slot >= 0 ? snapshot.reference_slot
+                                                                                        : ReferenceKeyFrameSlot();
+  if (anchor >= 0) {
+    result->reference_kf = snapshot.keyframes[anchor].id;
+    result->T_c_r = current_.T_c_w * snapshot.keyframes[anchor].T_c_w.inverse();
   }
   const SteadyClock::time_point tk = SteadyClock::now();
   MaybeInsertKeyFrame(result);

@@ -120,8 +120,9 @@ struct FrameResult {
   int map_keyframes = 0;  // whole-map totals of the snapshot a tracked frame used (statistics only)
   int map_points = 0;
   const char* method = "";  // "init", "motion", "reference", "recovery", ""
-  // The pose relative to the reference keyframe, so the final trajectory can follow the keyframe as mapping
-  // refines it (ORB-SLAM's trajectory output); reference_kf is kNoId when the keyframe was not at hand.
+  // The pose relative to a keyframe, so the final trajectory can follow the keyframe as mapping refines it
+  // (ORB-SLAM's trajectory output): the newest keyframe of the snapshot the frame was tracked in, or the frame
+  // itself when it became one; reference_kf is kNoId when no keyframe was at hand.
   map::KeyFrameId reference_kf = map::kNoId;
   SE3d T_c_r;
   // The pose entropy of the frame's last pose-only solve (entropy_criterion.h), computed in every mode; empty for

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "runtime/core/lie.h"
 #include "tests/map/map_test_util.h"
 
 namespace attslam::map {
@@ -234,6 +235,42 @@ TEST(MapEraseKeyFrame, TheFirstKeyFrameIsNeverErased) {
   EXPECT_EQ(m.map.NumGoodKeyFrames(), 2);
   EXPECT_EQ(k1->points[0], p);
   EXPECT_FALSE(p->bad);
+}
+
+// An erased keyframe keeps its pose relative to its nearest good covisible keyframe (by frame index; the heavier
+// edge on a tie), so the frames tracked against it follow what bundle adjustment later does to that neighbour,
+// through a chain of erased keyframes too.
+TEST(MapEraseKeyFrame, AnErasedKeyFrameFollowsItsParentsFinalPose) {
+  MapBuilder m;
+  KeyFrame* k1 = m.AddKeyFrame(1, Eigen::Vector3d(0, 0, 0));
+  KeyFrame* k2 = m.AddKeyFrame(2, Eigen::Vector3d(0.1, 0, 0));
+  KeyFrame* k3 = m.AddKeyFrame(3, Eigen::Vector3d(0.2, 0, 0));
+  KeyFrame* k4 = m.AddKeyFrame(4, Eigen::Vector3d(0.3, 0, 0));
+  m.Share({k1, k3}, 30);  // the heaviest edge of k3, but 20 frames away
+  m.Share({k2, k3}, 20);
+  m.Share({k3, k4}, 16);  // as near as k2, lighter
+  m.Share({k2, k4}, 25);
+  m.Share({k1, k2, k4}, 20);
+  m.UpdateAllConnections();
+  const SE3d k3_at_erase = k3->T_c_w;
+  m.map.EraseKeyFrame(k3);
+  ASSERT_EQ(k3->parent, k2);
+  EXPECT_TRUE(k3->FinalPose().matrix().isApprox(k3_at_erase.matrix(), 1e-12));
+
+  // BA moves and turns k2: k3 moves with it.
+  k2->T_c_w = SE3d(ExpSO3(Eigen::Vector3d(0, 0.05, 0)), Eigen::Vector3d(-0.12, 0.01, 0));
+  const SE3d expected = k3_at_erase * SE3d(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.1, 0, 0)) * k2->T_c_w;
+  EXPECT_TRUE(k3->FinalPose().matrix().isApprox(expected.matrix(), 1e-12));
+
+  // k2 erased in turn: its parent is k1 (10 frames away; k4, which shares more, is 20), and k3 follows the chain.
+  const SE3d k2_at_erase = k2->T_c_w;
+  m.map.EraseKeyFrame(k2);
+  ASSERT_EQ(k2->parent, k1);
+  const SE3d T_k2_k1 = k2_at_erase * k1->T_c_w.inverse();
+  k1->T_c_w = SE3d(ExpSO3(Eigen::Vector3d(0.02, 0, 0.01)), Eigen::Vector3d(0.03, 0, 0.02));
+  EXPECT_TRUE(
+      k3->FinalPose().matrix().isApprox((expected * k2_at_erase.inverse() * T_k2_k1 * k1->T_c_w).matrix(), 1e-12));
+  EXPECT_TRUE(k4->FinalPose().matrix().isApprox(k4->T_c_w.matrix(), 0.0)) << "a good keyframe's is its own";
 }
 
 TEST(MapEraseKeyFrame, UnlinksPointsAndErasesThoseLeftWithOneView) {
