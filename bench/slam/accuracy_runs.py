@@ -3,6 +3,8 @@
 
     bench/slam/accuracy_runs.py ATTSLAM OUT [--cache DIR] [--sequences V1_01_easy,...] [--seeds 1,2,3] [--runs 3]
                                 [--threads 2] [--render-jobs 2] [--table FILE] [--extra "--pin ..."]
+                                [--first-run K]
+    bench/slam/accuracy_runs.py --combine OUT1/runs.csv OUT2/runs.csv ... [--table FILE]
 
 Renders each EuRoC ground-truth trajectory of ../shared/data/euroc_gt with ../shared/tools/render_euroc_like.py
 (fountain-P11 textures tiled as in real buildings, --noise, and --blur on the medium and difficult sequences)
@@ -14,7 +16,8 @@ writes a markdown table (stdout, and --table FILE) with, per sequence over its s
   with >= 1 m of ground-truth path, eval/scale_drift.h), initialisation time after the camera starts moving
   (the first ground-truth pose 5 cm or 2 degrees from the first), and the catastrophic runs:
   ATE > 0.05 m (easy) or 0.10 m (medium, difficult), drift > 1.3, or tracked < 90 % after initialisation.
-A per-run CSV (OUT/runs.csv) holds every figure. Python's standard library only; the renderer needs
+A per-run CSV (OUT/runs.csv) holds every figure; --first-run numbers the runs from K, so runs made in batches
+(into different OUT folders) can be joined by --combine, which reads runs.csv files and prints their table. Python's standard library only; the renderer needs
 python3-numpy and python3-opencv (toolchains/install-deps.sh --shared-tools).
 """
 import argparse
@@ -149,7 +152,39 @@ def table(rows, sequences):
     return "\n".join(lines) + "\n"
 
 
+def read_runs(path):
+    """The rows of a runs.csv, typed as figures() makes them."""
+    numbers = {"ate_m", "ate_all_maps_m", "scale_drift", "tracked_after_init", "init_after_motion_s",
+               "mean_tracking_ms"}
+    integers = {"seed", "run", "resets", "maps", "init_frame", "keyframes"}
+    rows = []
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            for k in numbers:
+                r[k] = float(r[k]) if r[k] not in ("", "None") else None
+            for k in integers:
+                r[k] = int(r[k])
+            rows.append(r)
+    return rows
+
+
 def main():
+    if len(sys.argv) > 1 and sys.argv[1] == "--combine":
+        p = argparse.ArgumentParser(description="the table of runs.csv files made in batches")
+        p.add_argument("--combine", nargs="+", required=True, metavar="RUNS_CSV")
+        p.add_argument("--table", help="also write the markdown table here")
+        a = p.parse_args()
+        rows = [r for path in a.combine for r in read_runs(path)]
+        rows.sort(key=lambda r: (SEQUENCES.index(r["sequence"]) if r["sequence"] in SEQUENCES else 99,
+                                 r["seed"], r["run"]))
+        sequences = [s for s in SEQUENCES if any(r["sequence"] == s for r in rows)]
+        sequences += sorted({r["sequence"] for r in rows} - set(sequences))
+        text = table(rows, sequences)
+        sys.stdout.write(text)
+        if a.table:
+            with open(a.table, "w") as f:
+                f.write(text)
+        return
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("attslam")
     p.add_argument("out")
@@ -157,6 +192,7 @@ def main():
     p.add_argument("--sequences", default=",".join(SEQUENCES))
     p.add_argument("--seeds", default="1,2,3")
     p.add_argument("--runs", type=int, default=3)
+    p.add_argument("--first-run", type=int, default=1, help="number of the first run (for runs made in batches)")
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--render-jobs", type=int, default=2)
     p.add_argument("--python", default="/usr/bin/python3", help="the python3 with numpy and cv2 for the renderer")
@@ -176,7 +212,7 @@ def main():
         for seed in seeds:
             folder = render(s, seed, a.cache, a.render_jobs, a.python)
             moving = motion_start_s(os.path.join(folder, "cam_groundtruth_tum.txt"))
-            for k in range(1, a.runs + 1):
+            for k in range(a.first_run, a.first_run + a.runs):
                 out = os.path.join(a.out, f"{s}_s{seed}", f"run{k}")
                 stats = run(a.attslam, folder, out, a.threads, shlex.split(a.extra))
                 row = figures(stats, s, seed, k, moving)
