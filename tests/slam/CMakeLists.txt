@@ -29,12 +29,15 @@ attslam_add_test(test_slam_replay_pacer SOURCES replay_pacer_test.cc LIBS attsla
 # came out again, so nothing else moved. stats.json then also gained ate.window_scale, ate_per_map, ate_all_maps,
 # initializations and keyframes_refused_standing_still. The built-in default changed once more when it became the
 # realistic flight (attslam synth --realistic: a hall, repeated textures, exposure steps, blur, noise, a hand-held
-# start): a different sequence.
+# start): a different sequence. Then (issue 15, session 10) the built-in default's trajectory and stats.json changed
+# with the trajectory output (frames follow the newest keyframe, culled keyframes solved again against the final
+# map) while its keyframes.txt stayed the same; the shared-renderer V1_01 changed with the initialisation's F-first
+# zone too (now F at frame 110).
 set(digest_script ${CMAKE_CURRENT_SOURCE_DIR}/run_digest.cmake)
 set(digest_common -DATTSLAM=$<TARGET_FILE:attslam> -DDATA_DEFAULT=${ATTSLAM_SHARED_DATA})
 add_test(NAME slam.digest.builtin_default
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_default
-    "-DEXPECTED=1662e0d3d4d727c347bec25becb4a303c341b3c4cfc7922339413e7987fe6db8;599be3ad3c988aa04b0d60a451cddf91c3b407fdf9e0060645795af7ba865287;3aa77848942be690d61100967cbf914601e2a1d5455620b109af2c102a1748f6"
+    "-DEXPECTED=679d8cb8c18e28535fe7f77aafa2b5d903e5a53badeef0f0cd1133b28c94080d;599be3ad3c988aa04b0d60a451cddf91c3b407fdf9e0060645795af7ba865287;0612dc849dff4d0278afaa00eefbff8dde096115f9e4bd29df51d9eb9015c78c"
     -P ${digest_script})
 add_test(NAME slam.digest.euroc_v1_01_micro
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_micro
@@ -45,7 +48,7 @@ add_test(NAME slam.digest.euroc_v1_01_micro
 add_test(NAME slam.digest.shared_renderer_v1_01_600
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_v1_01_600
     -DRENDER_GT=euroc_gt/V1_01_easy.txt "-DRENDER_ARGS=--seed;1;--duration-s;30"
-    "-DEXPECTED=92e9bff55159ae82dcb7279272381f3cc601dd2c94c8604e14166c914c6b3636;6555e339d4548829c685c03bda0c82d5b2363d2aa4f0a46e69869ad906f36556;9e3c77b2b65a81ff20fb97569593cb6ceaf86a086c5ff92a85c34d48915b55a2"
+    "-DEXPECTED=1724d052547e4bf2d9827d450e3b001073fa6ba7fc4cecc53d998aca53e962fc;4da60a684eee2579d814f43c41a6e8cf19041303cea043c727b57096a7a9a12d;e7a69c6e687894db0821f207e67e984aa92ce1c61d8d992bccf0819cab8ac63e"
     -P ${digest_script})
 set_tests_properties(slam.digest.builtin_default slam.digest.euroc_v1_01_micro slam.digest.shared_renderer_v1_01_600
   PROPERTIES LABELS integration SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 1200)
