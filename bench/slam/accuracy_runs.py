@@ -2,7 +2,7 @@
 """Multi-run accuracy on the independent renderer: catastrophic runs, scale drift and spread, per sequence.
 
     bench/slam/accuracy_runs.py ATTSLAM OUT [--cache DIR] [--sequences V1_01_easy,...] [--seeds 1,2,3] [--runs 3]
-                                [--threads 2] [--render-jobs 2] [--table FILE] [--extra "--pin ..."]
+                                [--threads 2] [--render-jobs 2] [--table FILE] [--extra="--realtime --pin"]
                                 [--first-run K]
     bench/slam/accuracy_runs.py --combine OUT1/runs.csv OUT2/runs.csv ... [--table FILE]
 
@@ -197,7 +197,9 @@ def main():
     p.add_argument("--render-jobs", type=int, default=2)
     p.add_argument("--python", default="/usr/bin/python3", help="the python3 with numpy and cv2 for the renderer")
     p.add_argument("--table", help="also write the markdown table here")
-    p.add_argument("--extra", default="", help="more `attslam run` options, one string")
+    p.add_argument("--extra", default="",
+                   help='more `attslam run` options, one string; write --extra="--realtime ..." (with =), since the '
+                        "value starts with --")
     a = p.parse_args()
     sequences = [s for s in a.sequences.split(",") if s]
     for s in sequences:
