@@ -234,8 +234,8 @@ TEST_F(RunFaults, SkipBadFramesSkipsAMissingAndATruncatedImageWithWarningsAndCou
     EXPECT_NE(row[0], "105");
   }
   // Tracking went on across the gaps: every frame from the initialisation on was tracked.
-  EXPECT_EQ(stats["initialized_at_frame"].get<int>(), 80) << stats.dump(2);
-  EXPECT_EQ(stats["tracked_frames"].get<int>(), 121 - 80 - 2) << stats.dump(2);
+  EXPECT_EQ(stats["initialized_at_frame"].get<int>(), 7) << stats.dump(2);
+  EXPECT_EQ(stats["tracked_frames"].get<int>(), 121 - 7 - 2) << stats.dump(2);
 }
 
 TEST_F(RunFaults, AnOutputFolderThatCannotBeMadeFailsBeforeAnyFrame) {
@@ -252,23 +252,25 @@ TEST_F(RunFaults, AnOutputFolderThatCannotBeMadeFailsBeforeAnyFrame) {
 }
 
 TEST_F(RunFaults, ADiskThatFillsWhileWritingIsAnErrorNamingTheFileAndWhatWasWrittenIsWhole) {
-  // 8 KB per file (synchronous run, so the same files every time): trajectory.txt (41 tracked frames),
-  // keyframes.txt and keyframe_entropy.csv fit; frames.csv (121 rows, about 13 KB) does not.
+  // 4 KB per file (synchronous run, so the same files every time): keyframes.txt (about 1.9 KB) and
+  // keyframe_entropy.csv (1.2 KB) fit; trajectory.txt (114 tracked frames, about 18 KB), written first, and
+  // frames.csv (121 rows, about 16 KB) do not. The error names the first file that failed; the others are still
+  // tried, and what was written is whole.
   const fs::path out = Root() / "out_full";
-  Child child({Seq().string(), "--out", out.string(), "--threads", "1"}, Root(), 8 * 1024);
+  Child child({Seq().string(), "--out", out.string(), "--threads", "1"}, Root(), 4 * 1024);
   const int code = child.Wait();
   const std::string log = child.Log();
   EXPECT_EQ(code, 1) << log;
-  EXPECT_NE(log.find("writing the outputs: " + (out / "frames.csv").string() + ": write failed: File too large"),
+  EXPECT_NE(log.find("writing the outputs: " + (out / "trajectory.txt").string() + ": write failed: File too large"),
             std::string::npos)
       << log;
   EXPECT_NE(log.find("stats.json was not written"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out / "trajectory.txt"));
   EXPECT_FALSE(fs::exists(out / "frames.csv"));
   EXPECT_FALSE(fs::exists(out / "stats.json"));
-  EXPECT_TRUE(fs::exists(out / "trajectory.txt"));
   EXPECT_TRUE(fs::exists(out / "keyframes.txt"));
   EXPECT_TRUE(fs::exists(out / "keyframe_entropy.csv"));
-  EXPECT_EQ(CheckOutputsAbsentOrWhole(out), 3);
+  EXPECT_EQ(CheckOutputsAbsentOrWhole(out), 2);
   for (const fs::directory_entry& e : fs::directory_iterator(out)) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << "left behind: " << e.path();
   }
