@@ -242,8 +242,9 @@ std::string_view TwoViewModelName(TwoViewModel model) {
 }
 
 std::string_view TwoViewFailureName(TwoViewFailure failure) {
-  constexpr std::string_view kNames[] = {"none",         "too_few_matches",      "no_inliers", "pure_rotation",
-                                         "no_triangulation", "too_few_triangulated", "ambiguous",  "low_parallax"};
+  constexpr std::string_view kNames[] = {"none",          "too_few_matches",  "no_inliers",
+                                         "pure_rotation", "no_triangulation", "too_few_triangulated",
+                                         "ambiguous",     "low_parallax"};
   return kNames[static_cast<int>(failure)];
 }
 
@@ -326,8 +327,8 @@ Result<TwoViewResult> InitializeTwoView(const TwoViewOptions& options, const Eig
   const double ratio = h.score / (h.score + f.score);
   bool use_h = ratio > options.h_score_ratio;
   Reconstruction rec = use_h ? ReconstructHomography(h, K, c, options) : ReconstructFundamental(f, K, c, options);
-  std::string tried = std::string(use_h ? "homography" : "fundamental") + " (S_H / (S_H + S_F) = " + Num(ratio) +
-                      "): " + rec.message;
+  std::string tried =
+      std::string(use_h ? "homography" : "fundamental") + " (S_H / (S_H + S_F) = " + Num(ratio) + "): " + rec.message;
   if (!rec.ok && !use_h && ratio > options.f_first_ratio) {  // both fit about equally: H after F
     use_h = true;
     rec = ReconstructHomography(h, K, c, options);

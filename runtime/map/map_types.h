@@ -50,8 +50,9 @@ struct KeyFrame {
   bool bad = false;
   bool fixed_forever = false;  // the first keyframe of a map: the gauge, never culled
   // Set when it is erased (culled): the good keyframe of its `ordered` list nearest to it in frame index
-  // then, the heavier edge on a tie, and its pose relative to it, T_c_parent = T_c_w T_parent_w^-1. Its final pose is T_c_parent times the parent's final pose (ORB-SLAM's
-  // SaveTrajectory walks the same chain), so the frames tracked against it follow later corrections of the map.
+  // then, the heavier edge on a tie, and its pose relative to it, T_c_parent = T_c_w T_parent_w^-1. Its final pose is
+  // T_c_parent times the parent's final pose (ORB-SLAM's SaveTrajectory walks the same chain), so the frames tracked
+  // against it follow later corrections of the map.
   KeyFrame* parent = nullptr;
   SE3d T_c_parent;
   // Also set when it is erased: the (keypoint, point) pairs it observed then, so that its final pose can be solved

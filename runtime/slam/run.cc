@@ -50,7 +50,7 @@ nlohmann::json TimeStats(std::vector<double> v) {
 
 // How a frame of a realtime replay (RunOptions::realtime) was delivered.
 struct ReplayTiming {
-  int dropped_before = 0;  // frames dropped just before this one (the queue overflowed while tracking was busy)
+  int dropped_before = 0;    // frames dropped just before this one (the queue overflowed while tracking was busy)
   double queue_wait_ms = 0;  // from its arrival until tracking took it
   double latency_ms = 0;     // from its arrival until its pose was out (end-to-end)
 };
@@ -353,7 +353,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
       }
       out.frames.push_back(*r);
       if (pacer) {
-        replay.latency_ms = std::chrono::duration<double, std::milli>(SteadyClock::now() - pacer->Arrival(stamp)).count();
+        replay.latency_ms =
+            std::chrono::duration<double, std::milli>(SteadyClock::now() - pacer->Arrival(stamp)).count();
         out.replay.push_back(replay);
       }
     }
