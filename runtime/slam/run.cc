@@ -318,44 +318,43 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
     const std::size_t k = static_cast<std::size_t>(i % per_loop);  // the frame of the sequence
     const TimestampNs stamp = stamp_of(i);
     ReplayTiming replay;
+    bool drop = false;  // a realtime replay that has more frames waiting than its queue holds drops this one
     if (pacer) {
       const std::int64_t later = i + pacer->queue_depth();
-      if (pacer->Dropped(later < total ? std::optional<TimestampNs>(stamp_of(later)) : std::nullopt,
-                         SteadyClock::now())) {
+      drop = pacer->Dropped(later < total ? std::optional<TimestampNs>(stamp_of(later)) : std::nullopt,
+                            SteadyClock::now());
+      if (drop) {
         ++summary.frames_dropped;
         ++dropped_since_last;
         if (dropped.size() < kSkippedListed) dropped.push_back(i);
-        if (static_cast<std::int64_t>(k) == per_loop - 1) {
-          loops.push_back(LoopStats(static_cast<int>(i / per_loop), out.frames, loop_first_result, false));
-          loop_first_result = out.frames.size();
-        }
-        if (progress) progress(i + 1, total);
-        continue;
+      } else {
+        replay.dropped_before = std::exchange(dropped_since_last, 0);
+        replay.queue_wait_ms = pacer->WaitForArrival(stamp, stop);
       }
-      replay.dropped_before = std::exchange(dropped_since_last, 0);
-      replay.queue_wait_ms = pacer->WaitForArrival(stamp, stop);
     }
-    Result<cv::Mat> image = sequence.LoadImage(k);
-    if (!image.ok()) {
-      if (!options.skip_bad_frames) {
-        input_error = image.status();
-        break;
-      }
-      if (skipped.size() < kSkippedListed) skipped.push_back({{"frame", i}, {"error", image.status().message()}});
-      ++summary.frames_skipped;
-      if (options.warn) options.warn("frame " + std::to_string(i) + " skipped: " + image.status().message());
-    } else {
-      Result<tracking::FrameResult> r = system->ProcessFrame(*image, i, stamp);
-      if (!r.ok()) {
-        input_error = Status(r.status().code(), "frame " + std::to_string(i) + " (" + sequence.frames[k].path.string() +
-                                                    "): " + r.status().message());
-        break;
-      }
-      out.frames.push_back(*r);
-      if (pacer) {
-        replay.latency_ms =
-            std::chrono::duration<double, std::milli>(SteadyClock::now() - pacer->Arrival(stamp)).count();
-        out.replay.push_back(replay);
+    if (!drop) {
+      Result<cv::Mat> image = sequence.LoadImage(k);
+      if (!image.ok()) {
+        if (!options.skip_bad_frames) {
+          input_error = image.status();
+          break;
+        }
+        if (skipped.size() < kSkippedListed) skipped.push_back({{"frame", i}, {"error", image.status().message()}});
+        ++summary.frames_skipped;
+        if (options.warn) options.warn("frame " + std::to_string(i) + " skipped: " + image.status().message());
+      } else {
+        Result<tracking::FrameResult> r = system->ProcessFrame(*image, i, stamp);
+        if (!r.ok()) {
+          input_error = Status(r.status().code(), "frame " + std::to_string(i) + " (" +
+                                                      sequence.frames[k].path.string() + "): " + r.status().message());
+          break;
+        }
+        out.frames.push_back(*r);
+        if (pacer) {
+          replay.latency_ms =
+              std::chrono::duration<double, std::milli>(SteadyClock::now() - pacer->Arrival(stamp)).count();
+          out.replay.push_back(replay);
+        }
       }
     }
     if (static_cast<std::int64_t>(k) == per_loop - 1) {
