@@ -15,6 +15,7 @@ namespace {
 const attslam::fuzz::ScratchDir& Scratch() {
   static const attslam::fuzz::ScratchDir scratch("euroc_image_list");
   static const bool images_made = [] {
+    const auto inside = scratch.Enter();
     std::filesystem::create_directories(scratch.dir() / "data");
     for (const char* name :
          {"1403715273262142976.png", "1403715273312143104.png", "1403715273362142976.png", "a.png", "0.png", "1.png"}) {
@@ -30,6 +31,7 @@ const attslam::fuzz::ScratchDir& Scratch() {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const attslam::fuzz::ScratchDir& scratch = Scratch();
+  const auto inside = scratch.Enter();
   const auto csv = scratch.Write("data.csv", attslam::fuzz::AsText(data, size));
   const attslam::Result<std::vector<attslam::io::ImageFrame>> frames =
       attslam::io::ReadEurocImageList(csv, scratch.dir() / "data");

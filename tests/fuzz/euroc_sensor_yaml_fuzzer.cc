@@ -10,6 +10,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const attslam::fuzz::ScratchDir scratch("euroc_sensor_yaml");
+  const auto inside = scratch.Enter();
   const auto path = scratch.Write("sensor.yaml", attslam::fuzz::AsText(data, size));
   const attslam::Result<attslam::CameraCalibration> cam = attslam::io::ReadEurocCameraYaml(path);
   if (!cam.ok()) return 0;

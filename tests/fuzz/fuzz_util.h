@@ -6,6 +6,7 @@
 // that costs a few microseconds per input, well below the parse itself.
 #pragma once
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cstddef>
@@ -33,6 +34,11 @@ namespace attslam::fuzz {
 // "/dev/shm/attslam-fuzz-<harness>-<pid>/", created on construction and removed with everything in it on
 // destruction (libFuzzer returns from main after -max_total_time / -runs, so static destructors run; after a crash
 // the folder stays behind, a few bytes on tmpfs). Falls back to the system temp folder without /dev/shm.
+// Each input is handled inside it (Enter(): chdir there for the call, and back), with relative names
+// ("settings.yaml", "data/..."), so the paths the readers see, copy into messages and compare are the same in every
+// process. With the pid in them, the comparisons libFuzzer traces (and feeds back into mutations) differ from run to
+// run, and `run.sh --ci` would not try the same inputs on every machine. Between calls the working directory is
+// libFuzzer's again, so its relative corpus and artifact paths keep working.
 class ScratchDir {
  public:
   explicit ScratchDir(std::string_view harness) {
@@ -50,11 +56,30 @@ class ScratchDir {
   ScratchDir(const ScratchDir&) = delete;
   ScratchDir& operator=(const ScratchDir&) = delete;
 
-  const std::filesystem::path& dir() const { return dir_; }
+  // The working directory is the scratch folder while this lives.
+  class Inside {
+   public:
+    explicit Inside(const std::filesystem::path& dir) : previous_(::open(".", O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
+      ATTSLAM_FUZZ_CHECK(previous_ >= 0 && ::chdir(dir.c_str()) == 0, "cannot enter the scratch folder " + dir.string());
+    }
+    ~Inside() {
+      if (::fchdir(previous_) != 0) std::abort();
+      ::close(previous_);
+    }
+    Inside(const Inside&) = delete;
+    Inside& operator=(const Inside&) = delete;
 
-  // Writes `bytes` to <dir>/<name> (replacing it) and returns that path.
+   private:
+    int previous_;
+  };
+  [[nodiscard]] Inside Enter() const { return Inside(dir_); }
+
+  // The folder as the readers see it inside Enter(): the working directory.
+  std::filesystem::path dir() const { return "."; }
+
+  // Writes `bytes` to <dir>/<name> (replacing it) and returns its relative path, `name`; call inside Enter().
   std::filesystem::path Write(std::string_view name, std::string_view bytes) const {
-    const std::filesystem::path path = dir_ / std::string(name);
+    const std::filesystem::path path = std::string(name);
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     out.close();

@@ -23,6 +23,7 @@ void Check(const attslam::Result<attslam::io::Settings>& r) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const attslam::fuzz::ScratchDir scratch("settings");
+  const auto inside = scratch.Enter();
   const auto path = scratch.Write("settings.yaml", attslam::fuzz::AsText(data, size));
   Check(attslam::io::ReadOrbSlamSettings(path));
   Check(attslam::io::ReadOrbSlamSettings(path, attslam::io::ImageSize{752, 480}));

@@ -33,6 +33,7 @@ void Check(const attslam::Result<attslam::Trajectory>& r) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const attslam::fuzz::ScratchDir scratch("trajectory");
+  const auto inside = scratch.Enter();
   if (size == 0) return 0;
   const std::string_view file = attslam::fuzz::AsText(data + 1, size - 1);
   switch (data[0] % 4) {
