@@ -60,7 +60,8 @@ class ScratchDir {
   class Inside {
    public:
     explicit Inside(const std::filesystem::path& dir) : previous_(::open(".", O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
-      ATTSLAM_FUZZ_CHECK(previous_ >= 0 && ::chdir(dir.c_str()) == 0, "cannot enter the scratch folder " + dir.string());
+      ATTSLAM_FUZZ_CHECK(previous_ >= 0 && ::chdir(dir.c_str()) == 0,
+                         "cannot enter the scratch folder " + dir.string());
     }
     ~Inside() {
       if (::fchdir(previous_) != 0) std::abort();
