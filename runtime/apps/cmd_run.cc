@@ -166,6 +166,16 @@ int RunRun(const std::vector<std::string>& argv) {
                  "wait)")
       ->type_name("POLICY")
       ->capture_default_str();
+  app.add_option("--trace", o.trace,
+                 "write a Chrome trace-event JSON of every stage of every frame, one track per thread (open it in "
+                 "ui.perfetto.dev or chrome://tracing)")
+      ->type_name("FILE.json");
+  long long trace_capacity = static_cast<long long>(o.trace_capacity);
+  app.add_option("--trace-capacity", trace_capacity,
+                 "events kept per thread by --trace (a ring: the oldest go first), about 150 bytes each")
+      ->type_name("N")
+      ->check(ExpectInteger())
+      ->capture_default_str();
   app.add_flag("--json", json, "print stats.json instead of the summary");
   if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
   Result<saliency::SaliencySpec> saliency_spec = saliency::SaliencySpec::Parse(saliency_name);
@@ -196,6 +206,16 @@ int RunRun(const std::vector<std::string>& argv) {
       return kExitUsage;
     }
   }
+  if (app.count("--trace-capacity") > 0 && !o.trace) {
+    PrintError("run", Status::InvalidArgument("--trace-capacity needs --trace"));
+    return kExitUsage;
+  }
+  if (trace_capacity < 1024 || trace_capacity > (1LL << 24)) {
+    PrintError("run", Status::InvalidArgument("--trace-capacity: expected 1024 to 16777216 events, got " +
+                                              std::to_string(trace_capacity)));
+    return kExitUsage;
+  }
+  o.trace_capacity = static_cast<std::size_t>(trace_capacity);
   if ((app.count("--rate") > 0 || app.count("--realtime-policy") > 0) && !o.realtime.enabled) {
     PrintError("run", Status::InvalidArgument("--rate and --realtime-policy need --realtime"));
     return kExitUsage;

@@ -65,6 +65,13 @@ LocalMapper::~LocalMapper() = default;
 
 void LocalMapper::Process(map::MappingMessage message, bool more_pending) {
   const SteadyClock::time_point t0 = SteadyClock::now();
+  const char* kind = std::visit(Overloaded{
+                                    [](const map::InitialMapMessage&) { return "message.initial_map"; },
+                                    [](const map::NewKeyFrameMessage&) { return "message.keyframe"; },
+                                    [](const map::ResetMessage&) { return "message.reset"; },
+                                    [](const map::EndOfStreamMessage&) { return "message.end_of_stream"; },
+                                },
+                                message);
   std::visit(Overloaded{
                  [&](const map::InitialMapMessage& m) { OnInitialMap(m); },
                  [&](const map::NewKeyFrameMessage& m) { OnNewKeyFrame(m, more_pending); },
@@ -72,7 +79,7 @@ void LocalMapper::Process(map::MappingMessage message, bool more_pending) {
                  [&](const map::EndOfStreamMessage&) {},  // the pipeline stops the stage; nothing is left to do
              },
              message);
-  stats_.total_ms += MsSince(t0);
+  trace::EndStage(trace_, kind, -1, t0, &stats_.total_ms, {{"more_pending", more_pending ? 1.0 : 0.0}});
 }
 
 void LocalMapper::StartMap(int map_id) {
@@ -102,7 +109,9 @@ void LocalMapper::OnInitialMap(const map::InitialMapMessage& message) {
   initial.second_iterations = 0;
   const SteadyClock::time_point tb = SteadyClock::now();
   const Result<kernels::ba::LocalBaSummary> summary = bundle_adjuster_.Solve(initial, nullptr);
-  stats_.ba_ms += MsSince(tb);
+  trace::EndStage(trace_, "initial_ba", message.kf2->frame_index, tb, &stats_.ba_ms,
+                  {{"iterations", summary.ok() ? static_cast<double>(summary->first.iterations) : 0.0},
+                   {"points", static_cast<double>(window.points.size())}});
   if (summary.ok()) bundle_adjuster_.WriteBack(window, map_.get());
 
   const double median_depth = MedianDepth(*kfs.kf1);
@@ -124,29 +133,52 @@ void LocalMapper::OnInitialMap(const map::InitialMapMessage& message) {
 
 void LocalMapper::OnNewKeyFrame(const map::NewKeyFrameMessage& message, bool more_pending) {
   if (!map_ || map_->map_id() != message.map_id || map_->keyframes().empty()) return;  // for a map given up
+  const std::int64_t frame = message.data->frame_index;
+  SteadyClock::time_point t = SteadyClock::now();
   map::KeyFrame* kf = InsertKeyFrame(message, &refresher_, map_.get());
   ++stats_.keyframes_inserted;
-  stats_.points_culled += recent_points_.Cull(kf->id(), map_.get());
-  stats_.points_created += triangulator_.Run(kf, &refresher_, map_.get(), &recent_points_);
+  trace::EndStage(trace_, "insert_keyframe", frame, t, nullptr);
+  t = SteadyClock::now();
+  const int culled = recent_points_.Cull(kf->id(), map_.get());
+  stats_.points_culled += culled;
+  trace::EndStage(trace_, "cull_points", frame, t, nullptr, {{"culled", static_cast<double>(culled)}});
+  t = SteadyClock::now();
+  const int created = triangulator_.Run(kf, &refresher_, map_.get(), &recent_points_);
+  stats_.points_created += created;
+  trace::EndStage(trace_, "triangulate", frame, t, nullptr, {{"created", static_cast<double>(created)}});
   if (!more_pending) {
-    stats_.points_fused += fuser_.FuseWithNeighbours(kf, &refresher_, map_.get());
+    t = SteadyClock::now();
+    const int fused = fuser_.FuseWithNeighbours(kf, &refresher_, map_.get());
+    stats_.points_fused += fused;
+    trace::EndStage(trace_, "fuse", frame, t, nullptr, {{"fused", static_cast<double>(fused)}});
     if (ba_interrupt_ != nullptr) ba_interrupt_->Clear();
-    LocalBundleAdjustment(kf);
+    LocalBundleAdjustment(kf, frame);
     if (options_.cull_keyframes) {
-      stats_.keyframes_culled += CullRedundantKeyFrames(kf, options_.redundancy_ratio, map_.get());
+      t = SteadyClock::now();
+      const int culled_kfs = CullRedundantKeyFrames(kf, options_.redundancy_ratio, map_.get());
+      stats_.keyframes_culled += culled_kfs;
+      trace::EndStage(trace_, "cull_keyframes", frame, t, nullptr, {{"culled", static_cast<double>(culled_kfs)}});
     }
   }
+  t = SteadyClock::now();
   Publish(kf);
+  trace::EndStage(trace_, "publish_snapshot", frame, t, nullptr);
 }
 
-void LocalMapper::LocalBundleAdjustment(map::KeyFrame* kf) {
+void LocalMapper::LocalBundleAdjustment(map::KeyFrame* kf, std::int64_t frame) {
   const BaWindow window = LocalWindow(kf);
   if (!window.HasWork()) return;
   bundle_adjuster_.Build(window);
   const SteadyClock::time_point tb = SteadyClock::now();
   const Result<kernels::ba::LocalBaSummary> summary =
       bundle_adjuster_.Solve(options_.local_ba, ba_interrupt_ != nullptr ? ba_interrupt_->atomic() : nullptr);
-  stats_.ba_ms += MsSince(tb);
+  trace::EndStage(
+      trace_, "local_ba", frame, tb, &stats_.ba_ms,
+      {{"first_iterations", summary.ok() ? static_cast<double>(summary->first.iterations) : 0.0},
+       {"second_iterations", summary.ok() ? static_cast<double>(summary->second.iterations) : 0.0},
+       {"interrupted", summary.ok() && summary->second_stage == kernels::ba::SecondStage::kInterrupted ? 1.0 : 0.0},
+       {"keyframes", static_cast<double>(window.keyframes.size())},
+       {"points", static_cast<double>(window.points.size())}});
   ++stats_.local_ba_runs;
   if (!summary.ok()) return;  // the first stage failed: the map keeps its estimate
   // A failed second stage (kFailed) keeps the first stage's estimate, which is written back like a full run.

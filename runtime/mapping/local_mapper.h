@@ -27,6 +27,7 @@
 #include "kernels/ba/bundle_adjuster.h"
 #include "kernels/common/isa.h"
 #include "runtime/core/camera.h"
+#include "runtime/core/trace.h"
 #include "runtime/frontend/frame_features.h"
 #include "runtime/map/local_map_snapshot.h"
 #include "runtime/map/map_types.h"
@@ -104,6 +105,10 @@ class LocalMapper {
   void Process(map::MappingMessage message, bool more_pending);
 
   const MappingStats& stats() const { return stats_; }
+  // Records each message and its steps (insertion, point culling, triangulation, fusion, local BA, keyframe
+  // culling, the snapshot) as slices on `track` (core/trace.h), null: off. The thread running Process must be the
+  // track's only writer (the tracking thread's track in the synchronous mode).
+  void set_trace(trace::Track* track) { trace_ = track; }
   // Every keyframe of every map, culled ones flagged (call after the stage has stopped).
   std::vector<KeyFrameRecord> KeyFrames() const;
   int map_points() const { return map_ ? map_->NumGoodPoints() : 0; }
@@ -116,7 +121,7 @@ class LocalMapper {
   void OnInitialMap(const map::InitialMapMessage& message);
   void OnNewKeyFrame(const map::NewKeyFrameMessage& message, bool more_pending);
   void StartMap(int map_id);
-  void LocalBundleAdjustment(map::KeyFrame* kf);
+  void LocalBundleAdjustment(map::KeyFrame* kf, std::int64_t frame);
   void Publish(const map::KeyFrame* newest);
   void PublishEmpty(int map_id);
 
@@ -139,6 +144,7 @@ class LocalMapper {
   std::vector<KeyFrameRecord> finished_keyframes_;
   std::uint64_t version_ = 0;
   MappingStats stats_;
+  trace::Track* trace_ = nullptr;
 };
 
 }  // namespace attslam::mapping

@@ -276,9 +276,20 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
     // ORB-SLAM's mMaxFrames is the frame rate: a keyframe at least every second.
     system_options.tracking.keyframes.max_frames = static_cast<int>(std::lround(sequence.camera.rate_hz));
   }
-  ATTSLAM_ASSIGN_OR_RETURN(std::unique_ptr<System> system, System::Create(system_options, camera));
+  std::optional<trace::Recorder> recorder;  // before the System, which records into it until Finish
+  if (options.trace) recorder.emplace(options.trace_capacity);
+  ATTSLAM_ASSIGN_OR_RETURN(std::unique_ptr<System> system,
+                           System::Create(system_options, camera, recorder ? &*recorder : nullptr));
 
   ATTSLAM_RETURN_IF_ERROR(PrepareOutputFolder(options.out));
+  if (options.trace) {  // checked once OUT exists, so --trace OUT/trace.json works on a first run
+    const std::filesystem::path parent = options.trace->parent_path();
+    std::error_code ec;
+    if (!parent.empty() && !std::filesystem::is_directory(parent, ec)) {
+      return Status::NotFound("--trace " + options.trace->string() + ": the folder " + parent.string() +
+                              " does not exist");
+    }
+  }
 
   const std::int64_t per_loop =
       options.max_frames >= 0
@@ -456,6 +467,14 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   j["map_points"] = summary.map_points;
   j["stopped_early"] = summary.stopped;
   j["input_error"] = input_error.ok() ? "" : input_error.message();
+  if (recorder) {
+    nlohmann::json tracks = nlohmann::json::object();
+    for (const auto& t : recorder->tracks()) {
+      tracks[t->name()] = {{"recorded", t->recorded()}, {"overwritten", t->overwritten()}};
+    }
+    j["trace"] = {
+        {"path", options.trace->string()}, {"capacity_per_thread", options.trace_capacity}, {"threads", tracks}};
+  }
   if (pacer) {
     std::vector<double> wait_ms, latency_ms;
     for (const ReplayTiming& r : out.replay) {
@@ -581,6 +600,7 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   keep_first(io::WriteTumTrajectory(options.out / "keyframes.txt", keyframes));
   keep_first(io::WriteFileAtomic(options.out / "frames.csv", FramesCsv(out)));
   keep_first(io::WriteFileAtomic(options.out / "keyframe_entropy.csv", KeyFrameEntropyCsv(keyframe_entropy)));
+  if (recorder) keep_first(io::WriteFileAtomic(*options.trace, recorder->Json()));
   if (write_error.ok()) keep_first(io::WriteFileAtomic(options.out / "stats.json", summary.stats_json + "\n"));
   if (!write_error.ok()) {
     std::string message = "writing the outputs: " + write_error.message();

@@ -60,6 +60,10 @@ struct RunOptions {
   // Frames delivered at their stamps (replay_pacer.h) instead of as fast as tracking goes; dropped frames, queue
   // waits and end-to-end latency go into frames.csv and stats.json ("realtime").
   RealtimeOptions realtime;
+  // Chrome trace-event JSON of every stage of every frame on every thread (core/trace.h), written at the end (also
+  // after Ctrl-C); stats.json "trace" says how many events each thread recorded and lost to the ring's wrap-around.
+  std::optional<std::filesystem::path> trace;
+  std::size_t trace_capacity = trace::Recorder::kDefaultCapacity;  // events per thread
   // Receives each warning when it happens (a skipped frame); may be empty.
   std::function<void(const std::string&)> warn;
 };

@@ -135,7 +135,9 @@ bool SaliencyStage::EnsureMap(const SaliencyFrame& frame) {
   }
   last_index_ = frame.index;
   ++stats_.maps;
-  stats_.map_ms.push_back(MsSince(t0));
+  double ms = 0;
+  trace::EndStage(trace_, "saliency_map", frame.index, t0, &ms);
+  stats_.map_ms.push_back(ms);
   PublishedSaliencyMap& slot = latest_.back();
   slot.frame_index = frame.index;
   last_map_.copyTo(slot.map);  // reuses the slot's buffer once it has the frame's size

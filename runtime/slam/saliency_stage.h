@@ -51,6 +51,7 @@
 #include <opencv2/core.hpp>
 
 #include "kernels/common/status.h"
+#include "runtime/core/trace.h"
 #include "runtime/core/trajectory.h"
 #include "runtime/map/messages.h"
 #include "runtime/pipeline/latest_value.h"
@@ -113,6 +114,9 @@ class SaliencyStage {
   SaliencyStage(const SaliencyStage&) = delete;
   SaliencyStage& operator=(const SaliencyStage&) = delete;
 
+  // Records each map computed as a slice on `track` (core/trace.h), null: off. Before Start; the stage thread is
+  // then the track's only writer.
+  void set_trace(trace::Track* track) { trace_ = track; }
   // Starts the stage thread (pinned to `core` if given). Once.
   Status Start(std::optional<int> core);
   // End of stream: the queued messages are handled and forwarded, frame requests left are skipped; joins.
@@ -161,6 +165,7 @@ class SaliencyStage {
   SaliencyStageStats stats_;        // stage thread until Stop
   std::int64_t dropped_ = 0;        // tracking thread; into stats_ at Stop
   std::optional<pipeline::StageThread> thread_;
+  trace::Track* trace_ = nullptr;
 };
 
 // Tracking's MappingPort when saliency runs on the second core: messages go through the saliency stage (with the

@@ -87,7 +87,8 @@ struct System::ThreadedPipeline {
   std::unique_ptr<SaliencyRelayPort<Link>> relay;
 };
 
-Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, const Camera& camera) {
+Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, const Camera& camera,
+                                               trace::Recorder* trace) {
   ATTSLAM_RETURN_IF_ERROR(options.Validate());
   ATTSLAM_ASSIGN_OR_RETURN(const kernels::Isa isa, kernels::IsaFromEnvironment());
   const frontend::ScalePyramid pyramid =
@@ -95,8 +96,10 @@ Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, con
   std::unique_ptr<System> system(new System());
   tracking::MappingPort* port = nullptr;
   pipeline::InterruptFlag* ba_interrupt = nullptr;
+  if (trace != nullptr) system->trace_ = trace->AddTrack("tracking");
   if (options.threads == 1) {
     system->sync_ = std::make_unique<SyncPipeline>(options.mapping, camera, pyramid, isa);
+    system->sync_->mapper.set_trace(system->trace_);  // mapping runs on the tracking thread
     port = &system->sync_->link;
   }
   ATTSLAM_ASSIGN_OR_RETURN(std::unique_ptr<saliency::SaliencySource> source,
@@ -105,11 +108,16 @@ Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, con
     system->saliency_ = std::move(source);
   } else {
     system->threaded_ = std::make_unique<ThreadedPipeline>(options, camera, pyramid, isa, std::move(source));
+    if (trace != nullptr) {
+      system->threaded_->mapper.set_trace(trace->AddTrack("mapping"));
+      if (system->threaded_->saliency) system->threaded_->saliency->set_trace(trace->AddTrack("saliency"));
+    }
     ATTSLAM_RETURN_IF_ERROR(system->threaded_->Start(options.pin_cores));
     port = system->threaded_->port();
     ba_interrupt = &system->threaded_->link.interrupt();
   }
   ATTSLAM_ASSIGN_OR_RETURN(system->tracker_, tracking::Tracker::Create(options.tracking, camera, port, ba_interrupt));
+  system->tracker_->set_trace(system->trace_);
   return system;
 }
 
@@ -117,6 +125,24 @@ System::~System() { Finish(); }
 
 Result<tracking::FrameResult> System::ProcessFrame(const cv::Mat& image, std::int64_t index, TimestampNs stamp) {
   ATTSLAM_CHECK(!finished_);
+  const SteadyClock::time_point t0 = SteadyClock::now();
+  Result<tracking::FrameResult> result = ProcessFrameStages(image, index, stamp);
+  if (trace_ != nullptr && result.ok()) {
+    const SteadyClock::time_point end = SteadyClock::now();
+    trace_->Slice("frame", t0, end, index,
+                  {{"tracked", result->tracked ? 1.0 : 0.0},
+                   {"keyframe", result->keyframe ? 1.0 : 0.0},
+                   {"inliers", static_cast<double>(result->matches)},
+                   {"local_map_points", static_cast<double>(result->local_map_points)}});
+    if (result->tracked) {
+      trace_->Counter("inliers", result->matches, end);
+      trace_->Counter("map_points", result->map_points, end);
+    }
+  }
+  return result;
+}
+
+Result<tracking::FrameResult> System::ProcessFrameStages(const cv::Mat& image, std::int64_t index, TimestampNs stamp) {
   if (threaded_ && threaded_->saliency) return ProcessWithSaliencyStage(image, index, stamp);
   if (!saliency_) return tracker_->Track(image, index, stamp);
   // Synchronous: this frame's own map, so the weights of its pose and, if it becomes a keyframe, of every BA that
@@ -125,7 +151,8 @@ Result<tracking::FrameResult> System::ProcessFrame(const cv::Mat& image, std::in
   if (Status s = saliency_->PredictAt(image, stamp, saliency_map_); !s.ok()) {
     return s.WithContext("saliency (" + saliency_->name() + ") of frame " + std::to_string(index));
   }
-  const double saliency_ms = MsSince(t0);
+  double saliency_ms = 0;
+  trace::EndStage(trace_, "saliency_map", index, t0, &saliency_ms);
   const tracking::FrameSaliency frame_saliency{&saliency_map_, 0};
   Result<tracking::FrameResult> result = tracker_->Track(image, index, stamp, &frame_saliency);
   if (result.ok()) {  // on the tracking thread, so part of the frame's tracking time
@@ -146,7 +173,9 @@ Result<tracking::FrameResult> System::ProcessWithSaliencyStage(const cv::Mat& im
   tracking::FrameSaliency newest;
   const PublishedSaliencyMap* published = stage.TakeLatest();
   if (published != nullptr) newest = {&published->map, static_cast<int>(index - published->frame_index)};
-  const double handoff_ms = MsSince(t0);  // the tracking thread's share of saliency: post, take, nothing more
+  double handoff_ms = 0;  // the tracking thread's share of saliency: post, take, nothing more
+  trace::EndStage(trace_, "saliency_handoff", index, t0, &handoff_ms,
+                  {{"map_age_frames", published ? static_cast<double>(newest.age_frames) : -1.0}});
   Result<tracking::FrameResult> result = tracker_->Track(image, index, stamp, published ? &newest : nullptr);
   if (result.ok()) {
     result->timings.saliency_ms = handoff_ms;

@@ -34,6 +34,7 @@
 
 #include "kernels/common/status.h"
 #include "runtime/core/camera.h"
+#include "runtime/core/trace.h"
 #include "runtime/mapping/local_mapper.h"
 #include "runtime/saliency/source_spec.h"
 #include "runtime/slam/saliency_stage.h"
@@ -57,7 +58,11 @@ struct SystemOptions {
 
 class System {
  public:
-  static Result<std::unique_ptr<System>> Create(const SystemOptions& options, const Camera& camera);
+  // With `trace` (core/trace.h; it must outlive the System): one track per thread ("tracking", and with two
+  // threads "mapping" and, with a saliency source, "saliency"), made here before the threads start. Write it after
+  // Finish().
+  static Result<std::unique_ptr<System>> Create(const SystemOptions& options, const Camera& camera,
+                                                trace::Recorder* trace = nullptr);
   ~System();
 
   Result<tracking::FrameResult> ProcessFrame(const cv::Mat& image, std::int64_t index, TimestampNs stamp);
@@ -81,6 +86,8 @@ class System {
   struct ThreadedPipeline;
   System() = default;
   const mapping::LocalMapper& mapper() const;
+  // ProcessFrame without its trace slice: saliency (or its hand-off) and tracking.
+  Result<tracking::FrameResult> ProcessFrameStages(const cv::Mat& image, std::int64_t index, TimestampNs stamp);
   Result<tracking::FrameResult> ProcessWithSaliencyStage(const cv::Mat& image, std::int64_t index, TimestampNs stamp);
 
   // Exactly one of the two, for the life of the System; each holds its link and the LocalMapper behind it.
@@ -91,6 +98,7 @@ class System {
   // map. (Threaded mode: the source belongs to the pipeline's saliency stage.)
   std::unique_ptr<saliency::SaliencySource> saliency_;
   cv::Mat saliency_map_;
+  trace::Track* trace_ = nullptr;  // the tracking thread's track, null without a trace
   bool finished_ = false;
 };
 

@@ -1,6 +1,7 @@
 #include "runtime/tracking/tracker.h"
 
 #include <algorithm>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -83,6 +84,16 @@ Result<FrameResult> Tracker::Track(const cv::Mat& image, std::int64_t index, Tim
   frontend::FeatureExtractor& extractor =
       state_.state() == TrackingState::kNotInitialized ? *init_extractor_ : *extractor_;
   ATTSLAM_RETURN_IF_ERROR(extractor.Extract(image, &current_.features));
+  if (trace_ != nullptr) {
+    const kernels::orb::OrbStageTimings& ot = extractor.last_timings();
+    trace_->Slice("orb", t0, SteadyClock::now(), index,
+                  {{"keypoints", static_cast<double>(current_.features.size())},
+                   {"pyramid_ms", ot.pyramid_ms},
+                   {"fast_ms", ot.fast_ms},
+                   {"distribute_ms", ot.distribute_ms},
+                   {"orient_ms", ot.orient_ms},
+                   {"describe_ms", ot.describe_ms}});
+  }
   current_.ClearMatches();
   if (saliency != nullptr && saliency->map != nullptr) {
     if (saliency->map->size() != image.size()) {
@@ -116,7 +127,7 @@ Result<FrameResult> Tracker::Track(const cv::Mat& image, std::int64_t index, Tim
   }
   result.state = state_.state();
   result.map_id = state_.map_id();
-  result.timings.total_ms = MsSince(t0);
+  trace::EndStage(trace_, "track", index, t0, &result.timings.total_ms);
   return result;
 }
 
@@ -133,7 +144,15 @@ void Tracker::TakeNewSnapshot() {
 void Tracker::Initialize(FrameResult* result) {
   map::InitialMapMessage message;
   InitTimings timings;
+  const SteadyClock::time_point ti = SteadyClock::now();
   const InitStep step = initializer_.Add(current_, state_.map_id(), &keyframe_ids_, &message, &timings);
+  if (trace_ != nullptr) {
+    // The initialiser times its matching and its two-view solve; the slice shows the whole step, its args the split.
+    trace_->Slice("initialise", ti, SteadyClock::now(), current_.index,
+                  {{"matching_ms", timings.matching_ms},
+                   {"two_view_ms", timings.solve_ms},
+                   {"map_made", step == InitStep::kMapMade ? 1.0 : 0.0}});
+  }
   result->init_attempt = initializer_.last_attempt();
   result->timings.matching_ms = timings.matching_ms;
   result->timings.pose_ms += timings.solve_ms;
@@ -144,7 +163,7 @@ void Tracker::Initialize(FrameResult* result) {
   const SteadyClock::time_point ts = SteadyClock::now();
   mapping_.Send(std::move(message));
   mapping_.AwaitSent();
-  result->timings.mapping_ms += MsSince(ts);
+  trace::EndStage(trace_, "initial_map.wait", current_.index, ts, &result->timings.mapping_ms);
   TakeNewSnapshot();
   const map::LocalMapSnapshot* snapshot = local_map_.snapshot();
   const int slot = snapshot && snapshot->map_id == state_.map_id() ? snapshot->KeyFrameSlot(kf2_id) : -1;
@@ -159,7 +178,7 @@ void Tracker::Initialize(FrameResult* result) {
   current_.point_slot = kf.point_slot;
   const SteadyClock::time_point tp = SteadyClock::now();
   refiner_.Refine(*snapshot, init_extractor_->pyramid(), current_.weights, &current_);
-  result->timings.pose_ms += MsSince(tp);
+  trace::EndStage(trace_, "pose", current_.index, tp, &result->timings.pose_ms);
   result->entropy = keyframes_.ObserveEntropy(current_.index, refiner_.last_result());
   current_.T_c_w = kf.T_c_w;
   current_.point_slot = kf.point_slot;
@@ -207,7 +226,8 @@ bool Tracker::TrackWithMotionModel(FrameResult* result) {
   current_.T_c_w = motion_.Predict(last_.T_c_w);
   const int matches = matcher_.MatchLastFrame(last_, *snapshot, extractor_->pyramid(), options_.motion_search_radius,
                                               options_.motion_min_matches, &current_);
-  result->timings.matching_ms += MsSince(tm);
+  trace::EndStage(trace_, "match.motion_model", current_.index, tm, &result->timings.matching_ms,
+                  {{"matches", static_cast<double>(matches)}});
   if (matches < options_.motion_min_matches) return false;
   return RefinePose(result) >= options_.min_inliers_after_pose;
 }
@@ -221,7 +241,8 @@ bool Tracker::TrackReferenceKeyFrame(double radius, FrameResult* result) {
   current_.T_c_w = last_.T_c_w;
   const map::LocalMapSnapshot& snapshot = *local_map_.snapshot();
   const int matches = matcher_.MatchKeyFrame(snapshot.keyframes[slot], snapshot, radius, &current_);
-  result->timings.matching_ms += MsSince(tm);
+  trace::EndStage(trace_, "match.reference_keyframe", current_.index, tm, &result->timings.matching_ms,
+                  {{"matches", static_cast<double>(matches)}, {"radius_px", radius}});
   if (matches < options_.reference_min_matches) return false;
   return RefinePose(result) >= options_.min_inliers_after_pose;
 }
@@ -229,7 +250,8 @@ bool Tracker::TrackReferenceKeyFrame(double radius, FrameResult* result) {
 int Tracker::RefinePose(FrameResult* result) {
   const SteadyClock::time_point tp = SteadyClock::now();
   const int inliers = refiner_.Refine(*local_map_.snapshot(), extractor_->pyramid(), current_.weights, &current_);
-  result->timings.pose_ms += MsSince(tp);
+  trace::EndStage(trace_, "pose", current_.index, tp, &result->timings.pose_ms,
+                  {{"inliers", static_cast<double>(inliers)}});
   result->matches = inliers;
   return inliers;
 }
@@ -238,7 +260,7 @@ bool Tracker::TrackLocalMap(FrameResult* result) {
   const SteadyClock::time_point tm = SteadyClock::now();
   const int best = local_map_.SelectKeyFrames(current_);
   if (best < 0) {
-    result->timings.matching_ms += MsSince(tm);
+    trace::EndStage(trace_, "match.local_map", current_.index, tm, &result->timings.matching_ms);
     return false;
   }
   keyframes_.set_reference(local_map_.snapshot()->keyframes[best].id);
@@ -246,7 +268,8 @@ bool Tracker::TrackLocalMap(FrameResult* result) {
   result->local_map_points =
       local_map_.ProjectPoints(current_, matcher_.projector(), extractor_->pyramid(), after_recovery);
   matcher_.MatchMore(local_map_.refs(), local_map_.ref_slots(), &current_);
-  result->timings.matching_ms += MsSince(tm);
+  trace::EndStage(trace_, "match.local_map", current_.index, tm, &result->timings.matching_ms,
+                  {{"projected", static_cast<double>(result->local_map_points)}});
 
   const int inliers = RefinePose(result);
   local_map_.CountFound(current_);
@@ -279,6 +302,11 @@ void Tracker::Tracked(FrameResult* result) {
   }
   const SteadyClock::time_point tk = SteadyClock::now();
   MaybeInsertKeyFrame(result);
+  if (trace_ != nullptr) {
+    trace_->Slice("keyframe_decision", tk, SteadyClock::now(), current_.index,
+                  {{"keyframe", result->keyframe ? 1.0 : 0.0},
+                   {"alpha", result->entropy.alpha.value_or(std::numeric_limits<double>::quiet_NaN())}});
+  }
   result->timings.keyframe_ms = MsSince(tk) - result->timings.mapping_ms;
   if (result->keyframe) {
     result->reference_kf = keyframes_.reference();  // the keyframe this frame just became
@@ -311,7 +339,7 @@ void Tracker::MaybeInsertKeyFrame(FrameResult* result) {
   local_map_.TakeVisibility(&message.visibility);
   const SteadyClock::time_point ts = SteadyClock::now();
   mapping_.Send(std::move(message));
-  result->timings.mapping_ms += MsSince(ts);
+  trace::EndStage(trace_, "mapping.send", current_.index, ts, &result->timings.mapping_ms);
   result->keyframe = true;
 }
 

@@ -39,6 +39,7 @@
 #include "runtime/core/camera.h"
 #include "runtime/core/lie.h"
 #include "runtime/core/options.h"
+#include "runtime/core/trace.h"
 #include "runtime/frontend/frame_features.h"
 #include "runtime/geometry/two_view.h"
 #include "runtime/map/local_map_snapshot.h"
@@ -155,6 +156,9 @@ class Tracker {
   }
   int resets() const { return state_.resets(); }
   const frontend::ScalePyramid& pyramid() const { return extractor_->pyramid(); }
+  // Records every stage of Track as a slice on `track` (core/trace.h), null: off. The caller's thread must be the
+  // track's only writer while Track runs.
+  void set_trace(trace::Track* track) { trace_ = track; }
 
  private:
   Tracker(const TrackerOptions& options, const Camera& camera, MappingPort* port, pipeline::InterruptFlag* ba_interrupt,
@@ -192,6 +196,7 @@ class Tracker {
   // The last frame can anchor the next: it was tracked (or initialised) and no reset came since. It keeps its
   // pose while tracking is lost (recovery starts from it), but not its matches.
   bool last_valid_ = false;
+  trace::Track* trace_ = nullptr;
 };
 
 }  // namespace attslam::tracking

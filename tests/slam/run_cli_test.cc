@@ -10,9 +10,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -160,6 +164,145 @@ TEST(RunCli, RealtimeReplayTracksOrDropsEveryFrameAndReportsLatency) {
   fs::remove_all(dir);
 }
 
+// frames.csv as rows of column name -> text.
+std::vector<std::map<std::string, std::string>> ReadFramesCsv(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  for (std::stringstream h(line); std::getline(h, line, ',');) names.push_back(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::map<std::string, std::string>& row = rows.emplace_back();
+    std::stringstream cells(line);
+    std::string cell;
+    for (std::size_t i = 0; i < names.size() && std::getline(cells, cell, ','); ++i) row[names[i]] = cell;
+  }
+  return rows;
+}
+
+struct Slice {
+  double begin_us = 0, end_us = 0;
+};
+
+// The trace of a run: (thread name, slice name, frame) -> the slices, checked to be Chrome trace events.
+std::map<std::tuple<std::string, std::string, long long>, std::vector<Slice>> ReadTrace(
+    const nlohmann::json& trace, std::set<std::string>* threads) {
+  std::map<int, std::string> thread_names;
+  for (const nlohmann::json& e : trace.at("traceEvents")) {
+    if (e.at("ph") == "M" && e.at("name") == "thread_name") thread_names[e.at("tid")] = e.at("args").at("name");
+  }
+  for (const auto& [tid, name] : thread_names) threads->insert(name);
+  std::map<std::tuple<std::string, std::string, long long>, std::vector<Slice>> slices;
+  for (const nlohmann::json& e : trace.at("traceEvents")) {
+    if (e.at("ph") != "X") continue;
+    EXPECT_EQ(e.at("pid"), 1);
+    EXPECT_TRUE(thread_names.count(e.at("tid")) == 1) << e.dump();
+    EXPECT_GE(e.at("dur").get<double>(), 0.0) << e.dump();
+    const long long frame = e.at("args").contains("frame") ? e.at("args").at("frame").get<long long>() : -1;
+    const double ts = e.at("ts").get<double>();
+    slices[{thread_names[e.at("tid")], e.at("name"), frame}].push_back({ts, ts + e.at("dur").get<double>()});
+  }
+  return slices;
+}
+
+// --trace: one track per thread; every frame has its frame and ORB slices on the tracking thread, every tracked
+// frame its pose and local-map slices inside its frame slice, every keyframe its steps on the mapping thread
+// (on the tracking thread with --threads 1), every saliency map a slice on the saliency thread; stats.json counts
+// what was recorded. Bad --trace flags name themselves.
+TEST(RunCli, TraceHasEveryStageOfEveryFrameOnItsThread) {
+  const fs::path dir = TempDir("trace");
+  const std::string sequence = (dir / "two" / "sequence").string();
+  for (const int threads : {2, 1}) {
+    const fs::path out = dir / (threads == 2 ? "two" : "one");
+    const std::string source = threads == 2 ? "" : sequence + " ";
+    const CliRun r = Attslam(source + "--out " + out.string() + " --max-frames 150 --saliency centre --threads " +
+                             std::to_string(threads) + " --trace " + (out / "trace.json").string());
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+    const nlohmann::json trace = ReadJson(out / "trace.json");
+    const nlohmann::json stats = ReadJson(out / "stats.json");
+    std::set<std::string> threads_seen;
+    const auto slices = ReadTrace(trace, &threads_seen);
+    const std::string mapping_thread = threads == 2 ? "mapping" : "tracking";
+    const std::set<std::string> expected_threads =
+        threads == 2 ? std::set<std::string>{"tracking", "mapping", "saliency"} : std::set<std::string>{"tracking"};
+    EXPECT_EQ(threads_seen, expected_threads);
+    std::size_t tracking_events = 0;
+    for (const nlohmann::json& e : trace["traceEvents"]) tracking_events += e["ph"] != "M" && e["tid"] == 1;
+    EXPECT_EQ(stats["trace"]["threads"]["tracking"]["recorded"].get<std::size_t>(), tracking_events);
+    EXPECT_EQ(stats["trace"]["threads"]["tracking"]["overwritten"].get<int>(), 0);
+
+    const auto rows = ReadFramesCsv(out / "frames.csv");
+    ASSERT_EQ(rows.size(), 150u);
+    int tracked = 0, keyframes = 0, initialising = 0;
+    for (const auto& row : rows) {
+      const long long f = std::stoll(row.at("index"));
+      const auto one = [&](const std::string& thread, const std::string& name) -> const std::vector<Slice>* {
+        const auto it = slices.find({thread, name, f});
+        return it == slices.end() ? nullptr : &it->second;
+      };
+      const std::vector<Slice>* frame = one("tracking", "frame");
+      ASSERT_TRUE(frame != nullptr && frame->size() == 1) << "frame " << f;
+      ASSERT_TRUE(one("tracking", "orb") != nullptr) << "frame " << f;
+      // Every stage of the frame on the tracking thread lies inside its frame slice (1 us of rounding).
+      for (const auto& [key, list] : slices) {
+        if (std::get<0>(key) != "tracking" || std::get<2>(key) != f) continue;
+        for (const Slice& s : list) {
+          EXPECT_GE(s.begin_us, frame->front().begin_us - 1) << std::get<1>(key) << " of frame " << f;
+          EXPECT_LE(s.end_us, frame->front().end_us + 1) << std::get<1>(key) << " of frame " << f;
+        }
+      }
+      if (row.at("state") == "not_initialized" || row.at("method") == "init") {
+        initialising += one("tracking", "initialise") != nullptr;
+      }
+      if (row.at("tracked") == "1" && row.at("method") != "init") {
+        ++tracked;
+        EXPECT_TRUE(one("tracking", "pose") != nullptr) << "frame " << f;
+        EXPECT_TRUE(one("tracking", "match.local_map") != nullptr) << "frame " << f;
+        EXPECT_TRUE(one("tracking", "keyframe_decision") != nullptr) << "frame " << f;
+      }
+      if (row.at("keyframe") == "1" && row.at("method") != "init") {
+        ++keyframes;
+        EXPECT_TRUE(one("tracking", "mapping.send") != nullptr) << "frame " << f;
+        for (const char* step : {"insert_keyframe", "cull_points", "triangulate", "publish_snapshot"}) {
+          EXPECT_TRUE(one(mapping_thread, step) != nullptr) << step << " of keyframe " << f;
+        }
+      }
+    }
+    EXPECT_GT(tracked, 50);
+    EXPECT_GT(keyframes, 3);
+    EXPECT_GT(initialising, 0);
+    bool local_ba = false, initial_ba = false;
+    for (const auto& [key, list] : slices) {
+      local_ba |= std::get<0>(key) == mapping_thread && std::get<1>(key) == "local_ba";
+      initial_ba |= std::get<0>(key) == mapping_thread && std::get<1>(key) == "initial_ba";
+    }
+    EXPECT_TRUE(local_ba && initial_ba);
+    if (threads == 2) {
+      const auto maps = stats["saliency"]["stage"]["maps"].get<std::size_t>();
+      std::size_t traced = 0;
+      for (const auto& [key, list] : slices) traced += std::get<0>(key) == "saliency" ? list.size() : 0;
+      EXPECT_EQ(traced, maps);
+    }
+  }
+
+  // A folder that does not exist is found before the first frame (exit 1, naming it).
+  CliRun r = Attslam(sequence + " --out " + (dir / "missing").string() + " --trace " +
+                     (dir / "no_folder" / "trace.json").string());
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("the folder " + (dir / "no_folder").string() + " does not exist"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "missing" / "trajectory.txt"));
+  const std::string out = " --out " + (dir / "bad").string();
+  r = Attslam(sequence + out + " --trace-capacity 4096");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--trace-capacity needs --trace"), std::string::npos) << r.out;
+  r = Attslam(sequence + out + " --trace " + (dir / "t.json").string() + " --trace-capacity 10");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--trace-capacity: expected 1024"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "bad")) << "nothing runs on a bad command line";
+  fs::remove_all(dir);
+}
+
 TEST(RunCli, CtrlCStopsAndStillWritesEverything) {
   const fs::path dir = TempDir("sigint");
   // The built-in sequence, rendered by the command itself, then tracked; SIGINT arrives while tracking.
@@ -168,10 +311,11 @@ TEST(RunCli, CtrlCStopsAndStillWritesEverything) {
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     const std::string out_arg = out.string();
+    const std::string trace_arg = (out / "trace.json").string();
     std::freopen("/dev/null", "w", stdout);
     std::freopen("/dev/null", "w", stderr);
     execl(ATTSLAM_BINARY, ATTSLAM_BINARY, "run", "--out", out_arg.c_str(), "--threads", "2", "--max-frames", "400",
-          static_cast<char*>(nullptr));
+          "--trace", trace_arg.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   // Wait until tracking has started (the rendered sequence is complete), then a little more.
@@ -187,7 +331,7 @@ TEST(RunCli, CtrlCStopsAndStillWritesEverything) {
   const int code = WEXITSTATUS(status);
   // 130 when the signal arrived while tracking; 0 if the machine was fast enough to finish first.
   EXPECT_TRUE(code == 130 || code == 0) << code;
-  for (const char* f : {"trajectory.txt", "keyframes.txt", "frames.csv", "stats.json"}) {
+  for (const char* f : {"trajectory.txt", "keyframes.txt", "frames.csv", "stats.json", "trace.json"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   std::ifstream in(out / "stats.json");
@@ -196,6 +340,11 @@ TEST(RunCli, CtrlCStopsAndStillWritesEverything) {
   const nlohmann::json stats = nlohmann::json::parse(s.str());
   EXPECT_EQ(stats["stopped_early"].get<bool>(), code == 130);
   EXPECT_GT(stats["frames"].get<int>(), 0);
+  // The trace is written too, with a frame slice for every frame tracked before the signal.
+  const nlohmann::json trace = ReadJson(out / "trace.json");
+  int frame_slices = 0;
+  for (const nlohmann::json& e : trace.at("traceEvents")) frame_slices += e.at("name") == "frame";
+  EXPECT_EQ(frame_slices, stats["frames"].get<int>());
   fs::remove_all(dir);
 }
 

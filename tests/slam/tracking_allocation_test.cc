@@ -1,5 +1,6 @@
 // Tracking allocates nothing per frame once warmed up: on a frame that makes no keyframe and follows one that
-// made none (so no new snapshot arrives), Track() must not call operator new.
+// made none (so no new snapshot arrives), Track() must not call operator new; nor with the trace on (its ring is
+// allocated when the System is made).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -19,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using Counter = attslam::testing::AllocationCounter;
 
-TEST(TrackingAllocation, WarmFramesWithoutKeyFramesDoNotAllocate) {
+void ExpectWarmFramesWithoutKeyFramesDoNotAllocate(trace::Recorder* trace) {
   const fs::path dir = fs::temp_directory_path() / ("attslam_alloc_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   synth::SynthOptions so;
@@ -35,7 +36,7 @@ TEST(TrackingAllocation, WarmFramesWithoutKeyFramesDoNotAllocate) {
 
   SystemOptions options;
   options.threads = 1;
-  Result<std::unique_ptr<System>> system = System::Create(options, *camera);
+  Result<std::unique_ptr<System>> system = System::Create(options, *camera, trace);
   ASSERT_TRUE(system.ok()) << system.status().ToString();
   int checked = 0, allocating = 0;
   long keyframe_allocations = 0;  // keyframes do allocate (their KeyFrameData): proves the counter counts
@@ -63,6 +64,18 @@ TEST(TrackingAllocation, WarmFramesWithoutKeyFramesDoNotAllocate) {
   EXPECT_GT(keyframe_allocations, 0);
   (*system)->Finish();
   fs::remove_all(dir);
+}
+
+TEST(TrackingAllocation, WarmFramesWithoutKeyFramesDoNotAllocate) {
+  ExpectWarmFramesWithoutKeyFramesDoNotAllocate(nullptr);
+}
+
+TEST(TrackingAllocation, WarmFramesWithoutKeyFramesDoNotAllocateWithTheTraceOn) {
+  trace::Recorder recorder;
+  ExpectWarmFramesWithoutKeyFramesDoNotAllocate(&recorder);
+  ASSERT_EQ(recorder.tracks().size(), 1u);
+  EXPECT_GT(recorder.tracks()[0]->recorded(), 1000u);  // it did record: ~10 slices per frame
+  EXPECT_EQ(recorder.tracks()[0]->overwritten(), 0u);
 }
 
 }  // namespace
