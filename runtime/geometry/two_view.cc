@@ -2,7 +2,9 @@
 
 #include <tbb/parallel_invoke.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <array>
@@ -11,6 +13,7 @@
 #include <numbers>
 #include <numeric>
 #include <random>
+#include <type_traits>
 #include <utility>
 
 #include "runtime/geometry/triangulation.h"
@@ -85,8 +88,28 @@ using InlierSystem = Eigen::Matrix<double, Eigen::Dynamic, 9>;
 
 template <typename System>
 Matrix3d NullSpaceModel(const System& A) {
-  const Eigen::JacobiSVD<System> svd(A, Eigen::ComputeFullV);
-  const Eigen::Matrix<double, 9, 1> m = svd.matrixV().col(8);
+  Eigen::Matrix<double, 9, 1> m;
+  if constexpr (std::is_same_v<System, SampleSystem>) {
+    // Minimal samples, 2 x 200 per initialisation attempt, where 9x9 Jacobi SVDs took a quarter of the attempt's
+    // time (perf, built-in flight); the cheaper solutions below give the SVD's vector up to sign and rounding (a
+    // model's scale and sign do not matter).
+    if (A.rows() == 9) {
+      // 8-point F: 8 equations (and a zero padding row) with an exact null vector, the last column of Q in
+      // A^T = Q R (Householder), orthogonal to every row of A.
+      const Eigen::HouseholderQR<Eigen::Matrix<double, 9, kSampleSize>> qr(A.topRows(kSampleSize).transpose());
+      m = qr.householderQ() * Eigen::Matrix<double, 9, 1>::Unit(8);
+    } else {
+      // H from 8 pairs, 16 equations: the least-squares null vector is the eigenvector of A^T A's smallest
+      // eigenvalue. Normalised coordinates keep A's entries near 1, so squaring its condition costs no accuracy
+      // a 0.5 px fit can see.
+      const Eigen::Matrix<double, 9, 9> AtA = A.transpose() * A;
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(AtA);
+      m = eig.eigenvectors().col(0);  // eigenvalues ascending
+    }
+  } else {
+    const Eigen::JacobiSVD<System> svd(A, Eigen::ComputeFullV);
+    m = svd.matrixV().col(8);
+  }
   return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.data());
 }
 
