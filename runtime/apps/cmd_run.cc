@@ -110,7 +110,12 @@ int RunRun(const std::vector<std::string>& argv) {
       ->type_name("N")
       ->check(ExpectInteger())
       ->capture_default_str();
-  app.add_flag("--pin", o.pin_cores, "pin the mapping thread to core 1");
+  std::string pin_spec;
+  app.add_option("--pin", pin_spec,
+                 "pin threads to cores: tracking=0,mapping=1[,saliency=1] (saliency follows mapping unless given); "
+                 "--pin alone: tracking=0,mapping=1. Steadier tracking times on two cores")
+      ->type_name("[THREAD=CORE,...]")
+      ->expected(0, 1);
   app.add_option("--max-frames", o.max_frames, "stop after N frames (per loop)")
       ->type_name("N")
       ->check(ExpectInteger());
@@ -205,6 +210,20 @@ int RunRun(const std::vector<std::string>& argv) {
       PrintError("run", Status::InvalidArgument("--entropy-threshold: " + st.message()));
       return kExitUsage;
     }
+  }
+  if (app.count("--pin") > 0) {
+    const unsigned hardware = std::thread::hardware_concurrency();
+    Result<slam::ThreadPinning> pin = slam::ParseThreadPinning(pin_spec, hardware > 0 ? static_cast<int>(hardware) : 1);
+    if (!pin.ok()) {
+      // CLI11 lets `--pin` take the next word: `run --pin SEQUENCE_DIR` lands here with the folder as the spec.
+      const std::string hint = pin_spec.find('=') == std::string::npos
+                                   ? " (--pin takes the next word as its value: put it after SEQUENCE_DIR, or write "
+                                     "--pin=tracking=0,mapping=1)"
+                                   : "";
+      PrintError("run", Status::InvalidArgument(pin.status().message() + hint).WithContext("--pin"));
+      return kExitUsage;
+    }
+    o.pin = *pin;
   }
   if (app.count("--trace-capacity") > 0 && !o.trace) {
     PrintError("run", Status::InvalidArgument("--trace-capacity needs --trace"));

@@ -5,6 +5,7 @@
 #include <time.h>
 
 #include <atomic>
+#include <cstring>
 #include <memory>
 #include <system_error>
 #include <utility>
@@ -38,6 +39,47 @@ Status Place(pthread_t handle, const std::string& name, std::optional<int> core)
 }
 
 }  // namespace
+
+static_assert(sizeof(cpu_set_t) <= 128, "ScopedThreadPin::previous_ holds a cpu_set_t");
+
+Result<ScopedThreadPin> ScopedThreadPin::Pin(int core) {
+  const int limit = static_cast<int>(std::thread::hardware_concurrency());
+  if (core < 0 || (limit > 0 && core >= limit)) {
+    return Status::InvalidArgument("pinning the calling thread: core " + std::to_string(core) +
+                                   " is out of range; expected 0 <= core < " + std::to_string(limit));
+  }
+  ScopedThreadPin pin(core);
+  cpu_set_t previous;
+  CPU_ZERO(&previous);
+  if (const int err = pthread_getaffinity_np(pthread_self(), sizeof(previous), &previous); err != 0) {
+    pin.status_ = Status::Unsupported("reading the calling thread's CPU set failed (" + ErrnoText(err) +
+                                      "), the thread runs unpinned");
+    return pin;
+  }
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(core, &set);
+  if (const int err = pthread_setaffinity_np(pthread_self(), sizeof(set), &set); err != 0) {
+    pin.status_ = Status::Unsupported("pinning the calling thread to core " + std::to_string(core) + " failed (" +
+                                      ErrnoText(err) + "), the thread runs unpinned");
+    return pin;
+  }
+  std::memcpy(pin.previous_.data(), &previous, sizeof(previous));
+  pin.restore_ = true;
+  return pin;
+}
+
+ScopedThreadPin::ScopedThreadPin(ScopedThreadPin&& other) noexcept
+    : core_(other.core_), status_(std::move(other.status_)), restore_(other.restore_), previous_(other.previous_) {
+  other.restore_ = false;
+}
+
+ScopedThreadPin::~ScopedThreadPin() {
+  if (!restore_) return;
+  cpu_set_t previous;
+  std::memcpy(&previous, previous_.data(), sizeof(previous));
+  pthread_setaffinity_np(pthread_self(), sizeof(previous), &previous);  // best effort: nothing to report to
+}
 
 double CurrentThreadCpuSeconds() {
   timespec ts{};

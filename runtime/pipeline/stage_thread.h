@@ -5,6 +5,7 @@
 // (or move-assignment over a running stage) requests stop and joins.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <optional>
 #include <stop_token>
@@ -18,6 +19,29 @@ namespace attslam::pipeline {
 // CPU time the calling thread has used so far (CLOCK_THREAD_CPUTIME_ID), in seconds: what a stage reports as its
 // load when it ends.
 double CurrentThreadCpuSeconds();
+
+// Pins the calling thread (the tracking stage runs on the caller's thread) to `core` while it lives, and gives it
+// back its previous CPU set on destruction. InvalidArgument for a core outside [0, hardware concurrency); a pin the
+// OS refuses leaves the thread where it was and status() says why (not fatal, as for StageThread).
+class ScopedThreadPin {
+ public:
+  static Result<ScopedThreadPin> Pin(int core);
+  ScopedThreadPin(ScopedThreadPin&& other) noexcept;
+  ScopedThreadPin& operator=(ScopedThreadPin&&) = delete;
+  ScopedThreadPin(const ScopedThreadPin&) = delete;
+  ~ScopedThreadPin();
+
+  int core() const { return core_; }
+  const Status& status() const { return status_; }
+
+ private:
+  explicit ScopedThreadPin(int core) : core_(core) {}
+
+  int core_;
+  Status status_;
+  bool restore_ = false;
+  std::array<unsigned char, 128> previous_{};  // the cpu_set_t before the pin (1024 CPUs)
+};
 
 class StageThread {
  public:

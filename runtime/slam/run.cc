@@ -20,6 +20,7 @@
 #include "runtime/io/sequence.h"
 #include "runtime/io/text_file.h"
 #include "runtime/io/tum.h"
+#include "runtime/pipeline/stage_thread.h"
 #include "runtime/slam/entropy_report.h"
 
 namespace attslam::slam {
@@ -243,6 +244,37 @@ Status PrepareOutputFolder(const std::filesystem::path& out) {
 
 }  // namespace
 
+Result<ThreadPinning> ParseThreadPinning(std::string_view spec, int cores) {
+  ThreadPinning pin;
+  if (spec.empty()) {
+    pin.tracking = 0;
+    pin.mapping = 1;
+  } else {
+    for (const std::string_view part : io::SplitOn(spec, ',')) {
+      const std::size_t eq = part.find('=');
+      const std::string_view name = part.substr(0, eq);
+      std::optional<int>* slot = name == "tracking"   ? &pin.tracking
+                                 : name == "mapping"  ? &pin.mapping
+                                 : name == "saliency" ? &pin.saliency
+                                                      : nullptr;
+      const std::optional<long long> core =
+          eq == std::string_view::npos ? std::nullopt : io::ParseInt64(part.substr(eq + 1));
+      if (slot == nullptr || !core) {
+        return Status::InvalidArgument("expected THREAD=CORE[,...] with THREAD tracking, mapping or saliency, got '" +
+                                       std::string(part) + "'");
+      }
+      if (slot->has_value()) return Status::InvalidArgument(std::string(name) + " is given twice");
+      if (*core < 0 || *core >= cores) {
+        return Status::InvalidArgument(std::string(name) + "=" + std::to_string(*core) +
+                                       ": this machine has cores 0 to " + std::to_string(cores - 1));
+      }
+      *slot = static_cast<int>(*core);
+    }
+  }
+  if (!pin.saliency) pin.saliency = pin.mapping;
+  return pin;
+}
+
 Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool>* stop,
                                const RunProgressFn& progress) {
   if (options.loops < 1) {
@@ -256,7 +288,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
 
   SystemOptions system_options = options.system;
   system_options.threads = options.threads;
-  system_options.pin_cores = options.pin_cores;
+  system_options.mapping_core = options.pin.mapping;
+  system_options.saliency_core = options.pin.saliency;
   system_options.tracking.two_view.seed = options.seed;
   if (sequence.orb) system_options.tracking.orb = *sequence.orb;
   sequence.entropy.ApplyTo(&system_options.tracking.entropy);
@@ -289,6 +322,12 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
       return Status::NotFound("--trace " + options.trace->string() + ": the folder " + parent.string() +
                               " does not exist");
     }
+  }
+
+  std::optional<pipeline::ScopedThreadPin> tracking_pin;  // the calling thread runs tracking; unpinned at return
+  if (options.pin.tracking) {
+    ATTSLAM_ASSIGN_OR_RETURN(pipeline::ScopedThreadPin pin, pipeline::ScopedThreadPin::Pin(*options.pin.tracking));
+    tracking_pin.emplace(std::move(pin));
   }
 
   const std::int64_t per_loop =
@@ -467,6 +506,15 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   j["map_points"] = summary.map_points;
   j["stopped_early"] = summary.stopped;
   j["input_error"] = input_error.ok() ? "" : input_error.message();
+  if (options.pin.any() || options.threads == 2) {
+    const auto core = [](const std::optional<int>& c) { return c ? nlohmann::json(*c) : nlohmann::json(nullptr); };
+    j["pinning"] = {
+        {"tracking", core(options.pin.tracking)},
+        {"mapping", core(options.threads == 2 ? options.pin.mapping : std::nullopt)},
+        {"saliency", core(options.threads == 2 ? options.pin.saliency : std::nullopt)},
+        {"tracking_pin_status",
+         tracking_pin ? (tracking_pin->status().ok() ? "ok" : tracking_pin->status().message()) : "not pinned"}};
+  }
   if (recorder) {
     nlohmann::json tracks = nlohmann::json::object();
     for (const auto& t : recorder->tracks()) {

@@ -26,6 +26,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "kernels/common/status.h"
 #include "runtime/slam/replay_pacer.h"
@@ -33,12 +34,27 @@
 
 namespace attslam::slam {
 
+// --pin: the core of each thread (tracking: the caller's thread, for the run; mapping and saliency: the stage
+// threads). Unset: where the OS puts it. Measured on the built-in flight at two threads with SalNavNet: unpinned,
+// the OS now and then runs the saliency stage or mapping on tracking's core and a tracked frame's ORB or matching
+// takes 4x its time (tracked frames' p99 5.0 ms against a 2.2 ms median); tracking=0,mapping=1 gives 2.95 ms.
+struct ThreadPinning {
+  std::optional<int> tracking;
+  std::optional<int> mapping;
+  std::optional<int> saliency;  // the saliency stage shares mapping's core unless given
+  bool any() const { return tracking || mapping || saliency; }
+};
+
+// "tracking=0,mapping=1,saliency=1": any of the three, any order, each at most once, cores in [0, cores); "" is
+// the two-core layout, tracking=0,mapping=1 (saliency with mapping). InvalidArgument naming the part otherwise.
+Result<ThreadPinning> ParseThreadPinning(std::string_view spec, int cores);
+
 struct RunOptions {
   std::filesystem::path sequence;                 // EuRoC ASL or TUM folder
   std::optional<std::filesystem::path> settings;  // ORB-SLAM2 settings: ORB options (and TUM intrinsics)
   std::filesystem::path out = "attslam_run";
   int threads = 1;
-  bool pin_cores = false;
+  ThreadPinning pin;
   std::int64_t max_frames = -1;  // < 0: all (per loop)
   // Plays the sequence (its first max_frames frames) this many times in a row, as one flight: loop k's stamps
   // are shifted by k times the loop's span plus one frame period, and so is the ground truth. For soak tests

@@ -68,10 +68,9 @@ struct System::ThreadedPipeline {
     if (saliency) saliency->Stop();
     link.Stop();
   }
-  Status Start(bool pin_cores) {
-    const std::optional<int> second_core = pin_cores ? std::optional<int>(1) : std::nullopt;
-    ATTSLAM_RETURN_IF_ERROR(link.Start("attslam-mapping", second_core));
-    if (saliency) ATTSLAM_RETURN_IF_ERROR(saliency->Start(second_core));
+  Status Start(std::optional<int> mapping_core, std::optional<int> saliency_core) {
+    ATTSLAM_RETURN_IF_ERROR(link.Start("attslam-mapping", mapping_core));
+    if (saliency) ATTSLAM_RETURN_IF_ERROR(saliency->Start(saliency_core));
     return Status::Ok();
   }
   void Stop() {
@@ -112,7 +111,7 @@ Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, con
       system->threaded_->mapper.set_trace(trace->AddTrack("mapping"));
       if (system->threaded_->saliency) system->threaded_->saliency->set_trace(trace->AddTrack("saliency"));
     }
-    ATTSLAM_RETURN_IF_ERROR(system->threaded_->Start(options.pin_cores));
+    ATTSLAM_RETURN_IF_ERROR(system->threaded_->Start(options.mapping_core, options.saliency_core));
     port = system->threaded_->port();
     ba_interrupt = &system->threaded_->link.interrupt();
   }

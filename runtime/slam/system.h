@@ -5,8 +5,8 @@
 //                              message. Deterministic: the same input gives the same output, bit for bit. What
 //                              tests use, and the single-core figure.
 //   threaded (threads = 2)     pipeline::ThreadedLink: tracking on the caller's thread, mapping on its own (pinned
-//                              to core 1 when pin_cores) behind a bounded message queue, a reply queue and a
-//                              snapshot mailbox. Tracking never waits for mapping except for the snapshot of a
+//                              to SystemOptions::mapping_core when set) behind a bounded message queue, a reply queue
+//                              and a snapshot mailbox. Tracking never waits for mapping except for the snapshot of a
 //                              freshly initialised map; a keyframe wanted while mapping is busy is not inserted
 //                              (ORB-SLAM's monocular rule) and local BA is asked to stop early through the link's
 //                              InterruptFlag.
@@ -46,7 +46,10 @@ struct SystemOptions {
   tracking::TrackerOptions tracking;
   mapping::LocalMapperOptions mapping;
   int threads = 1;          // 1: synchronous, 2: tracking and mapping threads
-  bool pin_cores = false;   // threaded: tracking stays where it is, mapping goes to core 1
+  // Threaded: the cores of the mapping and saliency stage threads (tracking runs on the caller's thread, which
+  // the caller pins: RunOptions::pin). Unset: where the OS puts them.
+  std::optional<int> mapping_core;
+  std::optional<int> saliency_core;
   int queue_capacity = 8;   // keyframe messages in flight
   int saliency_queue_capacity = 64;  // threaded saliency: frame requests, holds and messages in flight
   // Attention-SLAM: the saliency source whose maps weight every keypoint (none: the ORB-SLAM baseline) and the

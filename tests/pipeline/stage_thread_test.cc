@@ -72,6 +72,39 @@ TEST(StageThread, LongNameIsCutForTheOsOnly) {
   EXPECT_EQ(stage->name(), name);
 }
 
+// The tracking thread's pin: the calling thread runs on the core while the pin lives, with its old CPU set after.
+TEST(ScopedThreadPin, PinsTheCallingThreadAndGivesItsCpuSetBack) {
+  std::thread([] {
+    cpu_set_t before;
+    CPU_ZERO(&before);
+    ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof(before), &before), 0);
+    int core = -1;
+    for (int c = 0; c < CPU_SETSIZE && core < 0; ++c) {
+      if (CPU_ISSET(c, &before)) core = c;
+    }
+    ASSERT_GE(core, 0);
+    {
+      Result<ScopedThreadPin> pin = ScopedThreadPin::Pin(core);
+      ASSERT_TRUE(pin.ok()) << pin.status().ToString();
+      ASSERT_TRUE(pin->status().ok()) << pin->status().ToString();
+      cpu_set_t now;
+      CPU_ZERO(&now);
+      ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof(now), &now), 0);
+      EXPECT_EQ(CPU_COUNT(&now), 1);
+      EXPECT_TRUE(CPU_ISSET(core, &now));
+      EXPECT_EQ(sched_getcpu(), core);
+    }
+    cpu_set_t after;
+    CPU_ZERO(&after);
+    ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof(after), &after), 0);
+    EXPECT_TRUE(CPU_EQUAL(&before, &after));
+  }).join();
+  const Result<ScopedThreadPin> bad = ScopedThreadPin::Pin(static_cast<int>(std::thread::hardware_concurrency()));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("out of range"), std::string::npos) << bad.status().ToString();
+}
+
 TEST(StageThread, PinsToTheRequestedCore) {
   // A core this process may run on (a cpuset or taskset can exclude some).
   cpu_set_t allowed;

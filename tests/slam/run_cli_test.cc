@@ -303,6 +303,34 @@ TEST(RunCli, TraceHasEveryStageOfEveryFrameOnItsThread) {
   fs::remove_all(dir);
 }
 
+// --pin: each thread's core in stats.json, the tracking thread's pin applied; bad specs exit 2 naming the flag,
+// the part, and for a folder taken as the spec where --pin goes.
+TEST(RunCli, PinPlacesEachThreadAndSaysSo) {
+  const fs::path dir = TempDir("pin");
+  CliRun r = Attslam("--out " + (dir / "default").string() + " --max-frames 30 --pin");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  nlohmann::json pinning = ReadJson(dir / "default" / "stats.json")["pinning"];
+  EXPECT_EQ(pinning, nlohmann::json::parse(R"({"tracking":0,"mapping":1,"saliency":1,"tracking_pin_status":"ok"})"));
+  const std::string sequence = (dir / "default" / "sequence").string();
+  r = Attslam(sequence + " --out " + (dir / "swapped").string() + " --max-frames 30 --pin tracking=1,mapping=0");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  pinning = ReadJson(dir / "swapped" / "stats.json")["pinning"];
+  EXPECT_EQ(pinning["tracking"], 1);
+  EXPECT_EQ(pinning["mapping"], 0);
+  EXPECT_EQ(pinning["saliency"], 0);  // with mapping unless given
+  r = Attslam(sequence + " --out " + (dir / "bad").string() + " --pin mapping=64");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--pin: mapping=64: this machine has cores 0 to"), std::string::npos) << r.out;
+  r = Attslam(sequence + " --out " + (dir / "bad").string() + " --pin gpu=1");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("THREAD tracking, mapping or saliency, got 'gpu=1'"), std::string::npos) << r.out;
+  r = Attslam("--pin " + sequence + " --out " + (dir / "bad").string());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("put it after SEQUENCE_DIR"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "bad")) << "nothing runs on a bad command line";
+  fs::remove_all(dir);
+}
+
 TEST(RunCli, CtrlCStopsAndStillWritesEverything) {
   const fs::path dir = TempDir("sigint");
   // The built-in sequence, rendered by the command itself, then tracked; SIGINT arrives while tracking.
