@@ -16,6 +16,10 @@ Status TrackerOptions::Validate() const {
   ATTSLAM_RETURN_IF_ERROR(keyframes.Validate());
   ATTSLAM_RETURN_IF_ERROR(entropy.Validate());
   ATTSLAM_RETURN_IF_ERROR(weights.Validate());
+  if (!(init_min_motion_deg >= 0.0 && init_min_motion_deg < 10.0)) {
+    return Status::InvalidArgument("init_min_motion_deg: expected 0 to 10 degrees, got " +
+                                   std::to_string(init_min_motion_deg));
+  }
   if (init_feature_factor < 1 || init_feature_factor > 10) {
     return Status::InvalidArgument("tracking.init_feature_factor: expected 1..10, got " +
                                    std::to_string(init_feature_factor));
@@ -37,6 +41,7 @@ TwoViewInitializerOptions InitializerOptions(const TrackerOptions& options) {
   o.min_features = options.init_min_features;
   o.min_matches = options.init_min_matches;
   o.search_window = options.init_search_window;
+  o.min_motion_deg = options.init_min_motion_deg;
   o.two_view = options.two_view;
   return o;
 }

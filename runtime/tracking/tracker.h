@@ -66,6 +66,7 @@ struct TrackerOptions {
   int init_min_features = 100;  // ORB-SLAM: more than 100 keypoints in both frames ...
   int init_min_matches = 100;   // ... and at least 100 matches
   double init_search_window = 100.0;
+  double init_min_motion_deg = 0.25;  // no two-view solve while the camera stands still (two_view_initializer.h)
   geometry::TwoViewOptions two_view;
   double motion_search_radius = 15.0;  // px at level 0 (ORB-SLAM mono: 15, doubled on a second attempt)
   int motion_min_matches = 20;

@@ -1,6 +1,8 @@
 #include "runtime/tracking/two_view_initializer.h"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <utility>
 
 #include "runtime/core/stopwatch.h"
@@ -15,6 +17,8 @@ const char* InitStepName(InitStep step) {
       return "no_reference";
     case InitStep::kRestarted:
       return "restarted";
+    case InitStep::kNoMotion:
+      return "no_motion";
     case InitStep::kSolveFailed:
       return "solve_failed";
     case InitStep::kMapMade:
@@ -26,6 +30,22 @@ const char* InitStepName(InitStep step) {
 TwoViewInitializer::TwoViewInitializer(const TwoViewInitializerOptions& options, const Eigen::Matrix3d& K,
                                        kernels::orb::HammingKernels hamming)
     : options_(options), K_(K), matcher_(hamming) {}
+
+bool TwoViewInitializer::MovedEnough(const TrackedFrame& frame) {
+  // Rays through the undistorted pixels, K^-1 x~; the angle between a match's two rays is its image motion.
+  const double fx = K_(0, 0), fy = K_(1, 1), cx = K_(0, 2), cy = K_(1, 2);
+  const auto ray = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d((x.x() - cx) / fx, (x.y() - cy) / fy, 1.0); };
+  motion_deg_.clear();
+  for (const geometry::TwoViewMatch& m : two_view_matches_) {
+    const Eigen::Vector3d r1 = ray(reference_.features.undistorted[static_cast<std::size_t>(m.i1)]);
+    const Eigen::Vector3d r2 = ray(frame.features.undistorted[static_cast<std::size_t>(m.i2)]);
+    motion_deg_.push_back(std::atan2(r1.cross(r2).norm(), r1.dot(r2)) * 180.0 / std::numbers::pi);
+  }
+  if (motion_deg_.empty()) return false;
+  const auto p90 = motion_deg_.begin() + static_cast<std::ptrdiff_t>(motion_deg_.size() * 9 / 10);
+  std::nth_element(motion_deg_.begin(), p90, motion_deg_.end());
+  return *p90 >= options_.min_motion_deg;
+}
 
 InitStep TwoViewInitializer::Add(const TrackedFrame& frame, int map_id, KeyFrameIds* ids,
                                  map::InitialMapMessage* message, InitTimings* timings) {
@@ -65,6 +85,10 @@ InitStep TwoViewInitializer::Add(const TrackedFrame& frame, int map_id, KeyFrame
   two_view_matches_.clear();
   for (std::size_t i = 0; i < matches_.size(); ++i) {
     if (matches_[i] >= 0) two_view_matches_.push_back({static_cast<int>(i), matches_[i]});
+  }
+  if (options_.min_motion_deg > 0 && !MovedEnough(frame)) {
+    last_attempt_.step = InitStep::kNoMotion;  // the reference stays: the camera may move next frame
+    return InitStep::kNoMotion;
   }
   const SteadyClock::time_point tg = SteadyClock::now();
   Result<geometry::TwoViewResult> two_view = geometry::InitializeTwoView(

@@ -33,12 +33,20 @@ struct TwoViewInitializerOptions {
   int min_matches = 100;   // ... and at least 100 matches
   double search_window = 100.0;
   double ratio = 0.9;
+  // The two-view solve is skipped while 90 % of the matches have moved less than this angle (between their
+  // bearing rays, rotation included) since the reference: a camera standing still. Such a solve fails anyway:
+  // ORB-SLAM's check wants its 50th-smallest parallax above two_view.min_parallax_deg (1 deg), and a match's
+  // parallax cannot much exceed its ray's motion. It cost 7 to 20 ms a frame on the tracking thread, for nothing,
+  // through every stand-still before initialisation (issue 17's tail). 0: always solve (ORB-SLAM).
+  double min_motion_deg = 0.25;
   geometry::TwoViewOptions two_view;
 };
 
 // What one Add did, and the time it spent (the message is only filled for kMapMade).
-enum class InitStep { kReferenceSet, kNoReference, kRestarted, kSolveFailed, kMapMade };
-const char* InitStepName(InitStep step);  // "reference_set", "no_reference", "restarted", "solve_failed", "map_made"
+// kNoMotion: matched, but too little motion since the reference to try a solve (min_motion_deg).
+enum class InitStep { kReferenceSet, kNoReference, kRestarted, kNoMotion, kSolveFailed, kMapMade };
+// "reference_set", "no_reference", "restarted", "no_motion", "solve_failed", "map_made"
+const char* InitStepName(InitStep step);
 
 // One Add as frames.csv tabulates it while initialising: what it did, against which reference, with how many
 // matches, and the two-view solve's figures when one ran (kSolveFailed, kMapMade).
@@ -85,6 +93,9 @@ class TwoViewInitializer {
   std::int64_t reference_index() const { return reference_.index; }
 
  private:
+  // Whether 90 % of two_view_matches_ moved at least min_motion_deg between the reference and `frame`.
+  bool MovedEnough(const TrackedFrame& frame);
+
   TwoViewInitializerOptions options_;
   Eigen::Matrix3d K_;
   matching::Matcher matcher_;
@@ -94,6 +105,7 @@ class TwoViewInitializer {
   std::vector<int> matches_;                   // per reference keypoint: its keypoint in the frame, or -1
   std::vector<geometry::TwoViewMatch> two_view_matches_;
   std::vector<double> depths_;
+  std::vector<double> motion_deg_;  // per match: the angle between its rays in the reference and the frame
   InitSolve last_solve_;
   InitAttempt last_attempt_;
 };

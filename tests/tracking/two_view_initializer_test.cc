@@ -61,8 +61,12 @@ Scene MakeScene(int n = 300) {
   return s;
 }
 
-TwoViewInitializer MakeInitializer() {
-  TwoViewInitializerOptions o;  // ORB-SLAM's: > 100 keypoints, >= 100 matches, 100 px window, ratio 0.9
+// ORB-SLAM's: > 100 keypoints, >= 100 matches, 100 px window, ratio 0.9; and no solve standing still.
+TwoViewInitializerOptions MakeOptions() {
+  return TwoViewInitializerOptions{};
+}
+
+TwoViewInitializer MakeInitializer(const TwoViewInitializerOptions& o = MakeOptions()) {
   return TwoViewInitializer(o, TestCamera().K(), kernels::orb::SelectHammingKernels(kernels::BestIsa()));
 }
 
@@ -178,11 +182,34 @@ TEST(TwoViewInitializer, TooFewFeaturesOrMatchesDropTheReference) {
   EXPECT_FALSE(init.has_reference());
 }
 
-TEST(TwoViewInitializer, AFailedSolveKeepsTheReferenceForTheNextFrame) {
-  // The same frame again: every match has zero parallax, no reconstruction. The reference stays, and the next
-  // frame with real motion initialises against it.
+TEST(TwoViewInitializer, NoSolveWhileTheCameraStandsStillAndTheReferenceStays) {
+  // The same frame again: every match has moved 0 deg, so no solve is tried (it would fail on parallax). The
+  // reference stays, and the next frame with real motion initialises against it.
   Scene s = MakeScene();
   TwoViewInitializer init = MakeInitializer();
+  KeyFrameIds ids;
+  map::InitialMapMessage message;
+  InitTimings timings;
+  ASSERT_EQ(init.Add(s.f1, 0, &ids, &message, &timings), InitStep::kReferenceSet);
+  TrackedFrame again = s.f1;
+  again.index = 11;
+  EXPECT_EQ(init.Add(again, 0, &ids, &message, &timings), InitStep::kNoMotion);
+  EXPECT_FALSE(init.last_attempt().solved);
+  EXPECT_GT(init.last_attempt().matches, 100);
+  EXPECT_EQ(timings.solve_ms, 0.0);
+  EXPECT_TRUE(init.has_reference());
+  EXPECT_EQ(ids.peek(), 0);
+  ASSERT_EQ(init.Add(s.f2, 0, &ids, &message, &timings), InitStep::kMapMade);
+  EXPECT_EQ(init.last_solve().reference_index, 10);
+}
+
+TEST(TwoViewInitializer, AFailedSolveKeepsTheReferenceForTheNextFrame) {
+  // With the stand-still gate off (ORB-SLAM's behaviour), the same frame again is solved: every match has zero
+  // parallax, no reconstruction. The reference stays, and the next frame with real motion initialises against it.
+  Scene s = MakeScene();
+  TwoViewInitializerOptions no_gate = MakeOptions();
+  no_gate.min_motion_deg = 0;
+  TwoViewInitializer init = MakeInitializer(no_gate);
   KeyFrameIds ids;
   map::InitialMapMessage message;
   InitTimings timings;
