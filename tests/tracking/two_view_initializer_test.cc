@@ -182,6 +182,15 @@ TEST(TwoViewInitializer, TooFewFeaturesOrMatchesDropTheReference) {
   EXPECT_FALSE(init.has_reference());
 }
 
+// Frame 10 as the reference, then its image again as frame 11 (a camera at rest): what the initialiser did.
+InitStep AddTheSameImageAgain(const Scene& s, TwoViewInitializer* init, KeyFrameIds* ids,
+                              map::InitialMapMessage* message, InitTimings* timings) {
+  EXPECT_EQ(init->Add(s.f1, 0, ids, message, timings), InitStep::kReferenceSet);
+  TrackedFrame again = s.f1;
+  again.index = 11;
+  return init->Add(again, 0, ids, message, timings);
+}
+
 TEST(TwoViewInitializer, NoSolveWhileTheCameraStandsStillAndTheReferenceStays) {
   // The same frame again: every match has moved 0 deg, so no solve is tried (it would fail on parallax). The
   // reference stays, and the next frame with real motion initialises against it.
@@ -190,10 +199,7 @@ TEST(TwoViewInitializer, NoSolveWhileTheCameraStandsStillAndTheReferenceStays) {
   KeyFrameIds ids;
   map::InitialMapMessage message;
   InitTimings timings;
-  ASSERT_EQ(init.Add(s.f1, 0, &ids, &message, &timings), InitStep::kReferenceSet);
-  TrackedFrame again = s.f1;
-  again.index = 11;
-  EXPECT_EQ(init.Add(again, 0, &ids, &message, &timings), InitStep::kNoMotion);
+  EXPECT_EQ(AddTheSameImageAgain(s, &init, &ids, &message, &timings), InitStep::kNoMotion);
   EXPECT_FALSE(init.last_attempt().solved);
   EXPECT_GT(init.last_attempt().matches, 100);
   EXPECT_EQ(timings.solve_ms, 0.0);
@@ -213,10 +219,7 @@ TEST(TwoViewInitializer, AFailedSolveKeepsTheReferenceForTheNextFrame) {
   KeyFrameIds ids;
   map::InitialMapMessage message;
   InitTimings timings;
-  ASSERT_EQ(init.Add(s.f1, 0, &ids, &message, &timings), InitStep::kReferenceSet);
-  TrackedFrame again = s.f1;
-  again.index = 11;
-  EXPECT_EQ(init.Add(again, 0, &ids, &message, &timings), InitStep::kSolveFailed);
+  EXPECT_EQ(AddTheSameImageAgain(s, &init, &ids, &message, &timings), InitStep::kSolveFailed);
   // The same image again: no parallax, and frames.csv says why the solve failed.
   EXPECT_TRUE(init.last_attempt().solved);
   EXPECT_NE(init.last_attempt().failure, geometry::TwoViewFailure::kNone);
