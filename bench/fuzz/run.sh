@@ -8,10 +8,12 @@
 #                                                      the committed seeds only, with a 60 s limit per input
 #
 # Time-limited runs explore differently on every machine and every run, so a find there is luck, not a regression;
-# that is the extended job's (and a developer's) work. CI must fail only on what it failed on here: with -seed and
-# -runs fixed and a fresh working corpus, libFuzzer tries the same inputs in the same order on any machine, so the
-# --ci run that passed before a commit passes in CI. A generous per-input limit keeps a loaded CI machine from
-# turning a slow but finite input into a "timeout"; a real hang still trips it.
+# that is the extended job's (and a developer's) work. CI should fail only on what fails here: with -seed and -runs
+# fixed and a fresh working corpus, libFuzzer tries the same inputs in the same order run after run. Measured: five
+# of the six harnesses end identically in two checkouts on two builds; euroc_sensor_yaml is identical run to run
+# within a build, but another checkout's build diverges after about 2900 inputs (its path goes through yaml-cpp,
+# whose node sets are ordered by address, and the heap layout differs with the build). A generous per-input limit
+# keeps a loaded CI machine from turning a slow but finite input into a "timeout"; a real hang still trips it.
 #
 # Builds nothing: configure and build first with
 #   cmake --preset fuzz && cmake --build --preset fuzz
