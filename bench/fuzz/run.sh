@@ -11,7 +11,7 @@
 # that is the extended job's (and a developer's) work. CI should fail only on what fails here: with -seed and -runs
 # fixed and a fresh working corpus, libFuzzer tries the same inputs in the same order run after run. Measured: five
 # of the six harnesses end identically in two checkouts on two builds; euroc_sensor_yaml is identical run to run
-# within a build, but another checkout's build diverges after about 2900 inputs (its path goes through yaml-cpp,
+# within a build, but another checkout's build diverges after about 2900 inputs (probably through yaml-cpp,
 # whose node sets are ordered by address, and the heap layout differs with the build). A generous per-input limit
 # keeps a loaded CI machine from turning a slow but finite input into a "timeout"; a real hang still trips it.
 #
