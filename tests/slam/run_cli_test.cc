@@ -278,6 +278,12 @@ TEST(RunCli, TraceHasEveryStageOfEveryFrameOnItsThread) {
       initial_ba |= std::get<0>(key) == mapping_thread && std::get<1>(key) == "initial_ba";
     }
     EXPECT_TRUE(local_ba && initial_ba);
+    // One sample of each counter per tracked frame (the initialising frame included).
+    std::map<std::string, int> counters;
+    for (const nlohmann::json& e : trace["traceEvents"]) counters[e["name"]] += e["ph"] == "C";
+    for (const char* c : {"inliers", "map_points", "mapping_backlog"}) {
+      EXPECT_EQ(counters[c], stats["tracked_frames"].get<int>()) << c;
+    }
     if (threads == 2) {
       const auto maps = stats["saliency"]["stage"]["maps"].get<std::size_t>();
       std::size_t traced = 0;
