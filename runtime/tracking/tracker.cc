@@ -136,8 +136,7 @@ Result<FrameResult> Tracker::Track(const cv::Mat& image, std::int64_t index, Tim
   if (trace_ != nullptr && result.tracked) {
     // Messages mapping has not replied to yet, as of the last reply tracking took (the keyframe decision takes
     // them every tracked frame): mapping's queue as tracking sees it.
-    trace_->Counter("mapping_backlog", static_cast<double>(mapping_.sent() - mapping_.processed()),
-                    SteadyClock::now());
+    trace_->Counter("mapping_backlog", static_cast<double>(mapping_.sent() - mapping_.processed()), SteadyClock::now());
   }
   return result;
 }
