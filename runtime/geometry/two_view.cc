@@ -90,9 +90,9 @@ template <typename System>
 Matrix3d NullSpaceModel(const System& A) {
   Eigen::Matrix<double, 9, 1> m;
   if constexpr (std::is_same_v<System, SampleSystem>) {
-    // Minimal samples, 2 x 200 per initialisation attempt, where 9x9 Jacobi SVDs took a quarter of the attempt's
-    // time (perf, built-in flight); the cheaper solutions below give the SVD's vector up to sign and rounding (a
-    // model's scale and sign do not matter).
+    // Minimal samples, 2 x 200 per initialisation attempt, where 9x9 Jacobi SVDs were a fifth of the samples of a
+    // run's first 32 frames (perf, built-in flight); the cheaper solutions below give the SVD's vector up to sign
+    // and rounding (a model's scale and sign do not matter).
     if (A.rows() == 9) {
       // 8-point F: 8 equations (and a zero padding row) with an exact null vector, the last column of Q in
       // A^T = Q R (Householder), orthogonal to every row of A.

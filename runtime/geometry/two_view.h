@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -26,6 +27,10 @@
 #include "runtime/core/lie.h"
 
 namespace attslam::geometry {
+
+// The parallax of a reconstruction (TwoViewResult::parallax_deg) is the angle at this rank of the descending
+// parallax angles of its points, the 51st largest (ORB-SLAM's CheckRT: 50).
+inline constexpr std::size_t kTwoViewParallaxRank = 50;
 
 struct TwoViewOptions {
   int ransac_iterations = 200;    // ORB-SLAM's mMaxIterations; one 8-point set per iteration, shared by H and F

@@ -23,8 +23,7 @@ constexpr double kChi2Dof2 = 5.991;
 // Rays meeting at less than acos(0.99998) ~ 0.36 deg leave the depth (even its sign) undetermined: such points
 // skip the cheirality test and count as good, but are not flagged triangulated (ORB-SLAM's CheckRT).
 constexpr double kCosParallaxAtInfinity = 0.99998;
-// The parallax of a reconstruction is the angle at this rank of the descending parallax angles (ORB-SLAM: 50).
-constexpr std::size_t kParallaxRank = 50;
+constexpr std::size_t kParallaxRank = kTwoViewParallaxRank;
 constexpr int kSampleSize = 8;
 
 using Sample = std::array<int, kSampleSize>;  // indices into the matches

@@ -31,20 +31,20 @@ TwoViewInitializer::TwoViewInitializer(const TwoViewInitializerOptions& options,
                                        kernels::orb::HammingKernels hamming)
     : options_(options), K_(K), matcher_(hamming) {}
 
-bool TwoViewInitializer::MovedEnough(const TrackedFrame& frame) {
+bool TwoViewInitializer::MovedEnough(const TrackedFrame& frame) const {
   // Rays through the undistorted pixels, K^-1 x~; the angle between a match's two rays is its image motion.
   const double fx = K_(0, 0), fy = K_(1, 1), cx = K_(0, 2), cy = K_(1, 2);
   const auto ray = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d((x.x() - cx) / fx, (x.y() - cy) / fy, 1.0); };
-  motion_deg_.clear();
+  const double min_rad = options_.min_motion_deg * std::numbers::pi / 180.0;
+  std::size_t moved = 0;
   for (const geometry::TwoViewMatch& m : two_view_matches_) {
     const Eigen::Vector3d r1 = ray(reference_.features.undistorted[static_cast<std::size_t>(m.i1)]);
     const Eigen::Vector3d r2 = ray(frame.features.undistorted[static_cast<std::size_t>(m.i2)]);
-    motion_deg_.push_back(std::atan2(r1.cross(r2).norm(), r1.dot(r2)) * 180.0 / std::numbers::pi);
+    if (std::atan2(r1.cross(r2).norm(), r1.dot(r2)) >= min_rad && ++moved > geometry::kTwoViewParallaxRank) {
+      return true;
+    }
   }
-  if (motion_deg_.empty()) return false;
-  const auto p90 = motion_deg_.begin() + static_cast<std::ptrdiff_t>(motion_deg_.size() * 9 / 10);
-  std::nth_element(motion_deg_.begin(), p90, motion_deg_.end());
-  return *p90 >= options_.min_motion_deg;
+  return false;
 }
 
 InitStep TwoViewInitializer::Add(const TrackedFrame& frame, int map_id, KeyFrameIds* ids,

@@ -33,11 +33,12 @@ struct TwoViewInitializerOptions {
   int min_matches = 100;   // ... and at least 100 matches
   double search_window = 100.0;
   double ratio = 0.9;
-  // The two-view solve is skipped while 90 % of the matches have moved less than this angle (between their
-  // bearing rays, rotation included) since the reference: a camera standing still. Such a solve fails anyway:
-  // ORB-SLAM's check wants its 50th-smallest parallax above two_view.min_parallax_deg (1 deg), and a match's
-  // parallax cannot much exceed its ray's motion. It cost 7 to 20 ms a frame on the tracking thread, for nothing,
-  // through every stand-still before initialisation (issue 17's tail). 0: always solve (ORB-SLAM).
+  // The two-view solve is skipped while no more than geometry::kTwoViewParallaxRank matches (50) have moved this
+  // angle (between their bearing rays, rotation included) since the reference: a camera standing still. Such a
+  // solve fails anyway: the reconstruction's parallax is its 51st-largest point parallax, which must reach
+  // two_view.min_parallax_deg (1 deg), and a match's parallax cannot much exceed its ray's motion (a quarter of
+  // it here, for margin). It cost 7 to 20 ms a frame on the tracking thread, for nothing, through every
+  // stand-still before initialisation (issue 17's tail). 0: always solve (ORB-SLAM).
   double min_motion_deg = 0.25;
   geometry::TwoViewOptions two_view;
 };
@@ -93,8 +94,9 @@ class TwoViewInitializer {
   std::int64_t reference_index() const { return reference_.index; }
 
  private:
-  // Whether 90 % of two_view_matches_ moved at least min_motion_deg between the reference and `frame`.
-  bool MovedEnough(const TrackedFrame& frame);
+  // Whether more than kTwoViewParallaxRank of two_view_matches_ moved at least min_motion_deg between the
+  // reference and `frame`.
+  bool MovedEnough(const TrackedFrame& frame) const;
 
   TwoViewInitializerOptions options_;
   Eigen::Matrix3d K_;
@@ -105,7 +107,6 @@ class TwoViewInitializer {
   std::vector<int> matches_;                   // per reference keypoint: its keypoint in the frame, or -1
   std::vector<geometry::TwoViewMatch> two_view_matches_;
   std::vector<double> depths_;
-  std::vector<double> motion_deg_;  // per match: the angle between its rays in the reference and the frame
   InitSolve last_solve_;
   InitAttempt last_attempt_;
 };
