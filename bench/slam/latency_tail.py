@@ -21,7 +21,7 @@ import tempfile
 
 
 def percentile(sorted_values, q):
-    # Nearest rank, as stats.json's percentiles.
+    # Nearest rank (stats.json interpolates between ranks; at a thousand frames and more the two differ little).
     if not sorted_values:
         return float("nan")
     k = min(len(sorted_values) - 1, max(0, int(round(q * (len(sorted_values) - 1)))))

@@ -177,7 +177,7 @@ int RunRun(const std::vector<std::string>& argv) {
       ->type_name("FILE.json");
   long long trace_capacity = static_cast<long long>(o.trace_capacity);
   app.add_option("--trace-capacity", trace_capacity,
-                 "events kept per thread by --trace (a ring: the oldest go first), about 150 bytes each")
+                 "events kept per thread by --trace (a ring: the oldest go first), 136 bytes each")
       ->type_name("N")
       ->check(ExpectInteger())
       ->capture_default_str();

@@ -1,9 +1,9 @@
 #include "runtime/core/trace.h"
 
 #include <algorithm>
-#include <cmath>
-#include <cstdio>
 #include <utility>
+
+#include <nlohmann/json.hpp>
 
 namespace attslam::trace {
 
@@ -44,91 +44,35 @@ Track* Recorder::AddTrack(std::string thread_name) {
   return tracks_.back().get();
 }
 
-namespace {
-
-// Names are literals of ours and thread names are ours too; escape the two characters JSON cannot take raw anyway.
-void AppendQuoted(std::string* out, const char* text) {
-  out->push_back('"');
-  for (const char* c = text; *c != '\0'; ++c) {
-    if (*c == '"' || *c == '\\') out->push_back('\\');
-    out->push_back(*c);
-  }
-  out->push_back('"');
-}
-
-void AppendNumber(std::string* out, double v) {
-  if (!std::isfinite(v)) {  // JSON has no NaN or infinity
-    out->append("null");
-    return;
-  }
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  out->append(buf);
-}
-
-}  // namespace
-
 std::string Recorder::Json() const {
-  std::string out;
-  std::size_t events = 0;
-  for (const auto& t : tracks_) events += t->recorded() - t->overwritten();
-  out.reserve(160 * events + 1024);
-  out += "{\"displayTimeUnit\":\"ms\",\"traceEvents\":[\n";
-  bool first = true;
-  const auto separator = [&] {
-    if (!first) out += ",\n";
-    first = false;
-  };
   const auto micros = [&](SteadyClock::time_point t) {
     return std::chrono::duration<double, std::micro>(t - epoch_).count();
   };
-  char buf[160];
+  nlohmann::json events = nlohmann::json::array();
+  nlohmann::json counts = nlohmann::json::object();
   for (const auto& t : tracks_) {
-    separator();
-    std::snprintf(buf, sizeof(buf),
-                  "{\"ph\":\"M\",\"pid\":1,\"tid\":%d,\"name\":\"thread_name\",\"args\":{\"name\":", t->tid());
-    out += buf;
-    AppendQuoted(&out, t->name().c_str());
-    out += "}}";
+    events.push_back({{"ph", "M"}, {"pid", 1}, {"tid", t->tid()}, {"name", "thread_name"},
+                      {"args", {{"name", t->name()}}}});
     t->ForEach([&](const Event& e) {
-      separator();
-      out += "{\"name\":";
-      AppendQuoted(&out, e.name);
-      if (e.kind == Event::Kind::kSlice) {
-        std::snprintf(buf, sizeof(buf), ",\"ph\":\"X\",\"pid\":1,\"tid\":%d,\"ts\":%.3f,\"dur\":%.3f", t->tid(),
-                      micros(e.begin), std::chrono::duration<double, std::micro>(e.duration).count());
-      } else {
-        std::snprintf(buf, sizeof(buf), ",\"ph\":\"C\",\"pid\":1,\"tid\":%d,\"ts\":%.3f", t->tid(), micros(e.begin));
-      }
-      out += buf;
-      out += ",\"args\":{";
-      bool first_arg = true;
-      if (e.kind == Event::Kind::kSlice && e.frame >= 0) {
-        out += "\"frame\":" + std::to_string(e.frame);
-        first_arg = false;
-      }
+      nlohmann::json args = nlohmann::json::object();
+      if (e.kind == Event::Kind::kSlice && e.frame >= 0) args["frame"] = e.frame;
       for (const Arg& a : e.args) {
-        if (a.name == nullptr) continue;
-        if (!first_arg) out.push_back(',');
-        first_arg = false;
-        AppendQuoted(&out, a.name);
-        out.push_back(':');
-        AppendNumber(&out, a.value);
+        if (a.name != nullptr) args[a.name] = a.value;  // nlohmann writes NaN as null: JSON has no NaN
       }
-      out += "}}";
+      nlohmann::json event = {{"name", e.name}, {"pid", 1}, {"tid", t->tid()}, {"ts", micros(e.begin)}};
+      if (e.kind == Event::Kind::kSlice) {
+        event["ph"] = "X";
+        event["dur"] = std::chrono::duration<double, std::micro>(e.duration).count();
+      } else {
+        event["ph"] = "C";
+      }
+      event["args"] = std::move(args);
+      events.push_back(std::move(event));
     });
+    counts[t->name()] = {{"recorded", t->recorded()}, {"overwritten", t->overwritten()}};
   }
-  out += "\n],\"otherData\":{";
-  for (std::size_t i = 0; i < tracks_.size(); ++i) {
-    const Track& t = *tracks_[i];
-    if (i > 0) out.push_back(',');
-    AppendQuoted(&out, t.name().c_str());
-    std::snprintf(buf, sizeof(buf), ":{\"recorded\":%llu,\"overwritten\":%llu}",
-                  static_cast<unsigned long long>(t.recorded()), static_cast<unsigned long long>(t.overwritten()));
-    out += buf;
-  }
-  out += "}}\n";
-  return out;
+  const nlohmann::json trace = {{"displayTimeUnit", "ms"}, {"traceEvents", std::move(events)}, {"otherData", counts}};
+  return trace.dump() + "\n";
 }
 
 }  // namespace attslam::trace

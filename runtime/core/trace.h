@@ -76,11 +76,11 @@ class Track {
 
 class Recorder {
  public:
-  // Every track holds `capacity_per_track` events (about 150 bytes each), allocated in AddTrack.
+  // Every track holds `capacity_per_track` events (136 bytes each), allocated in AddTrack.
   explicit Recorder(std::size_t capacity_per_track = kDefaultCapacity);
 
   // 2^16 events per track: at about 15 slices per tracked frame, over 4000 frames of tracking (EuRoC's longest
-  // sequences hold 3700) before the ring wraps; about 10 MB per track.
+  // sequences hold 3700) before the ring wraps; about 9 MB per track.
   static constexpr std::size_t kDefaultCapacity = std::size_t{1} << 16;
 
   // Makes a track for one thread. Not thread-safe: call before the threads start. The pointer stays valid for the

@@ -35,9 +35,9 @@
 namespace attslam::slam {
 
 // --pin: the core of each thread (tracking: the caller's thread, for the run; mapping and saliency: the stage
-// threads). Unset: where the OS puts it. Measured on the built-in flight at two threads with SalNavNet: unpinned,
-// the OS now and then runs the saliency stage or mapping on tracking's core and a tracked frame's ORB or matching
-// takes 4x its time (tracked frames' p99 5.0 ms against a 2.2 ms median); tracking=0,mapping=1 gives 2.95 ms.
+// threads). Unset: where the OS puts it. Unpinned, the OS now and then runs the saliency stage or mapping on
+// tracking's core and a tracked frame's ORB or matching takes 4x its time: tracked frames' p99 is 1.5 to 2.6x their
+// median on two cores, 1.25 to 1.35x with tracking=0,mapping=1 in 5 of 6 runs (bench/baselines/latency_tail_epyc2.md).
 struct ThreadPinning {
   std::optional<int> tracking;
   std::optional<int> mapping;
