@@ -51,8 +51,8 @@ std::string Recorder::Json() const {
   nlohmann::json events = nlohmann::json::array();
   nlohmann::json counts = nlohmann::json::object();
   for (const auto& t : tracks_) {
-    events.push_back({{"ph", "M"}, {"pid", 1}, {"tid", t->tid()}, {"name", "thread_name"},
-                      {"args", {{"name", t->name()}}}});
+    events.push_back(
+        {{"ph", "M"}, {"pid", 1}, {"tid", t->tid()}, {"name", "thread_name"}, {"args", {{"name", t->name()}}}});
     t->ForEach([&](const Event& e) {
       nlohmann::json args = nlohmann::json::object();
       if (e.kind == Event::Kind::kSlice && e.frame >= 0) args["frame"] = e.frame;
