@@ -21,6 +21,7 @@ add_subdirectory(matching)
 add_subdirectory(tracking)
 add_subdirectory(mapping)
 add_subdirectory(slam)
+add_subdirectory(report)
 
 attslam_layer_targets(ATTSLAM_RUNTIME_LAYERS)
 set(ATTSLAM_RUNTIME_LAYERS ${ATTSLAM_RUNTIME_LAYERS} PARENT_SCOPE)  # for the install rules

@@ -1,5 +1,5 @@
 # Unit tests mirror runtime/ and kernels/; integration tests run whole jobs. Labels (one per test, attslam_add_test LABEL): unit, data (needs
-# ../shared/data), kernels (also run under qemu in the aarch64 build), integration.
+# ../shared/data), kernels (also run under qemu in the aarch64 build), integration, browser (headless Chromium).
 add_library(attslam_test_support STATIC support/test_data.cc)
 target_include_directories(attslam_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(attslam_test_support PUBLIC GTest::gtest)
@@ -29,5 +29,6 @@ if(NOT ATTSLAM_KERNELS_ONLY)
   add_subdirectory(mapping)
   add_subdirectory(tracking)
   add_subdirectory(slam)
+  add_subdirectory(report)
   add_subdirectory(apps)
 endif()

@@ -9,6 +9,7 @@
 #   toolchains/install-deps.sh --fuzz     also clang and its sanitizer runtimes (libFuzzer), for the fuzz preset
 #   toolchains/install-deps.sh --shared-tools  also numpy and OpenCV for Debian's python3, which
 #                                         ../shared/tools/render_euroc_like.py needs (tests rendering with it)
+#   toolchains/install-deps.sh --browser  also Chromium, which the `browser` tests open `attslam report`'s page in
 #
 # Runs apt-get as root, or through sudo when not root. Nothing is downloaded from anywhere but Debian's mirrors.
 set -euo pipefail
@@ -33,7 +34,8 @@ for arg in "$@"; do
     --dev) packages+=(clang-format clang-tidy) ;;
     --fuzz) packages+=(clang libclang-rt-14-dev) ;;
     --shared-tools) packages+=(python3-numpy python3-opencv) ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    --browser) packages+=(chromium) ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) echo "install-deps.sh: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done

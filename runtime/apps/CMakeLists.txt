@@ -10,13 +10,14 @@ attslam_add_layer(apps
     cmd_orb.cc
     cmd_ba.cc
     cmd_compare.cc
+    cmd_report.cc
     cmd_run.cc
     cmd_model.cc
     cmd_model_score.cc
     cmd_saliency.cc
     compare_plan.cc
     model_files.cc
-  LAYERS core eval frontend io saliency slam synth
+  LAYERS core eval frontend io report saliency slam synth
   PUBLIC_LIBS CLI11::CLI11
   PRIVATE_LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(attslam_apps PRIVATE

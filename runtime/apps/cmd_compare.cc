@@ -10,6 +10,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -24,6 +25,8 @@
 #include "runtime/apps/model_files.h"
 #include "runtime/eval/compare_report.h"
 #include "runtime/io/text_file.h"
+#include "runtime/report/html_report.h"
+#include "runtime/report/run_folder.h"
 
 namespace attslam::cli {
 
@@ -33,14 +36,17 @@ namespace fs = std::filesystem;
 
 constexpr int kExitInterrupted = 130;  // the shell's code for SIGINT
 
+fs::path RunDir(const CompareOptions& o, const ComparePlan& plan, std::size_t sequence, std::size_t config, int run) {
+  return o.out / "runs" / plan.table.sequences[sequence] / plan.config_dirs[config] / ("run" + std::to_string(run));
+}
+
 // One run: spawn, wait, read its stats.json. The record says what happened, whatever happened.
 eval::RunRecord RunOne(const CompareOptions& o, const ComparePlan& plan, const eval::ScheduledRun& s) {
   eval::RunRecord r;
   r.sequence = s.sequence;
   r.config = s.config;
   r.run = s.run;
-  const fs::path dir =
-      o.out / "runs" / plan.table.sequences[s.sequence] / plan.config_dirs[s.config] / ("run" + std::to_string(s.run));
+  const fs::path dir = RunDir(o, plan, s.sequence, s.config, s.run);
   std::error_code ec;
   fs::remove_all(dir, ec);  // a stats.json left by an earlier comparison must not stand in for this run's
   fs::create_directories(dir, ec);
@@ -139,6 +145,33 @@ std::string ReadCpuModel() {
   return eval::CpuModelName(s.str());
 }
 
+// DIR/report_<sequence>.html (attslam report): run 0 of each configuration of the sequence that finished, the
+// baseline (source none, entropy off first) first, so the page's P_i and gamma are against it.
+Status WriteSequenceReport(const CompareOptions& o, const ComparePlan& plan, std::size_t sequence, fs::path* written) {
+  const eval::CompareTable& table = plan.table;
+  std::vector<std::size_t> order;
+  for (int pass = 0; pass < 3; ++pass) {
+    for (std::size_t c = 0; c < table.configs.size(); ++c) {
+      const bool none = table.configs[c].source == "none", off = table.configs[c].entropy == "off";
+      if ((pass == 0 && none && off) || (pass == 1 && none && !off) || (pass == 2 && !none)) order.push_back(c);
+    }
+  }
+  std::vector<nlohmann::json> runs;
+  for (const std::size_t c : order) {
+    const bool ok = std::any_of(table.runs.begin(), table.runs.end(), [&](const eval::RunRecord& r) {
+      return r.sequence == sequence && r.config == c && r.run == 0 && r.ok;
+    });
+    if (!ok) continue;
+    Result<nlohmann::json> run = report::ReadRunFolder(RunDir(o, plan, sequence, c, 0));
+    if (!run.ok()) return run.status();
+    (*run)["label"] = table.configs[c].source + " / entropy " + table.configs[c].entropy;
+    runs.push_back(std::move(*run));
+  }
+  if (runs.empty()) return Status::Ok();
+  *written = o.out / ("report_" + table.sequences[sequence] + ".html");
+  return io::WriteFileAtomic(*written, report::RenderReportHtml(runs, "attslam compare: " + table.sequences[sequence]));
+}
+
 }  // namespace
 
 CommandText CompareCommandText() {
@@ -158,7 +191,8 @@ CommandText CompareCommandText() {
       "the baseline is `none`/`off` of the same sequence (else `none` with the same entropy mode). The last rows\n"
       "average each configuration over the sequences, like the paper's tables. A failed run is recorded (exit code,\n"
       "stderr) and the others go on; the exit code is then 1. Ctrl-C stops after the current run and writes the\n"
-      "table of the runs done (exit 130).";
+      "table of the runs done (exit 130). Last, DIR/report_<seq>.html per sequence (attslam report): run 0 of\n"
+      "each configuration side by side, the baseline first.";
   return t;
 }
 
@@ -246,6 +280,14 @@ int RunCompare(const std::vector<std::string>& argv) {
     }
   }
   std::fputs(md.c_str(), stdout);
+  for (std::size_t q = 0; q < table.sequences.size(); ++q) {
+    fs::path page;
+    if (Status st = WriteSequenceReport(o, *plan, q, &page); !st.ok()) {
+      PrintError("compare", st.WithContext("the report of " + table.sequences[q]));
+      return kExitFailure;
+    }
+    if (!page.empty()) std::fprintf(stderr, "attslam compare: wrote %s\n", page.string().c_str());
+  }
   std::size_t failed = 0;
   for (const eval::RunRecord& r : table.runs) failed += r.ok ? 0 : 1;
   if (interrupted) return kExitInterrupted;

@@ -36,4 +36,7 @@ int RunSaliency(const std::vector<std::string>& argv);
 CommandText CompareCommandText();
 int RunCompare(const std::vector<std::string>& argv);
 
+CommandText ReportCommandText();
+int RunReport(const std::vector<std::string>& argv);
+
 }  // namespace attslam::cli

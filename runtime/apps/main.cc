@@ -15,6 +15,8 @@ struct Command {
 };
 
 std::vector<Command> AllCommands() {
+  // One command per line, in the order `attslam --help` lists them.
+  // clang-format off
   return {
       {&InfoCommandText, &RunInfo},
       {&EvalCommandText, &RunEval},
@@ -25,7 +27,9 @@ std::vector<Command> AllCommands() {
       {&ModelCommandText, &RunModel},
       {&SaliencyCommandText, &RunSaliency},
       {&CompareCommandText, &RunCompare},
+      {&ReportCommandText, &RunReport},
   };
+  // clang-format on
 }
 
 void PrintTopLevelHelp() {

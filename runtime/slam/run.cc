@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "runtime/core/stopwatch.h"
 #include "runtime/eval/evaluate.h"
@@ -21,6 +22,7 @@
 #include "runtime/io/text_file.h"
 #include "runtime/io/tum.h"
 #include "runtime/pipeline/stage_thread.h"
+#include "runtime/saliency/keyframe_samples.h"
 #include "runtime/slam/entropy_report.h"
 
 namespace attslam::slam {
@@ -96,7 +98,8 @@ std::string FramesCsv(const Outputs& out) {
   std::ostringstream s;
   s << "index,timestamp_ns,state,tracked,map_id,method,keyframe,matches,local_map_points,orb_ms,matching_ms,pose_ms,"
        "keyframe_ms,mapping_ms,total_ms,saliency_ms,saliency_age,entropy_h,entropy_alpha,init_step,init_reference,"
-       "init_matches,init_parallax_deg,init_h_ratio,init_failure,dropped_before,queue_wait_ms,latency_ms\n";
+       "init_matches,init_parallax_deg,init_h_ratio,init_failure,dropped_before,queue_wait_ms,latency_ms,map_keyframes,"
+       "map_points\n";
   char buf[256];
   for (std::size_t i = 0; i < out.frames.size(); ++i) {
     const tracking::FrameResult& f = out.frames[i];
@@ -131,7 +134,7 @@ std::string FramesCsv(const Outputs& out) {
     } else {
       s << ",,,";
     }
-    s << '\n';
+    s << ',' << f.map_keyframes << ',' << f.map_points << '\n';
   }
   return s.str();
 }
@@ -207,9 +210,52 @@ nlohmann::json LoopStats(int loop, const std::vector<tracking::FrameResult>& fra
           {"maps_so_far", maps.size()}};
 }
 
+// ate.csv: the main map's associated pairs, as the ATE compared them (the estimate Sim(3)-aligned).
+constexpr const char* kAteCsvHeader = "timestamp_ns,gt_x,gt_y,gt_z,est_x,est_y,est_z,error_m\n";
+
+std::string AteCsv(const Trajectory& gt, const Trajectory& est, const eval::EvalReport& report) {
+  std::string s = kAteCsvHeader;
+  char buf[256];
+  for (std::size_t k = 0; k < report.association.pairs.size(); ++k) {
+    const eval::PosePair& p = report.association.pairs[k];
+    const Eigen::Vector3d g = gt.poses[p.gt].T_w_x.translation();
+    const Eigen::Vector3d e = report.alignment.S_gt_est * est.poses[p.est].T_w_x.translation();
+    std::snprintf(buf, sizeof(buf), "%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n",
+                  static_cast<long long>(est.poses[p.est].t_ns), g.x(), g.y(), g.z(), e.x(), e.y(), e.z(),
+                  report.ate.errors[k]);
+    s += buf;
+  }
+  return s;
+}
+
+std::string OverlayName(const saliency::KeyframeSaliencySample& sample) {
+  return "frame_" + std::to_string(sample.frame_index) + ".jpg";
+}
+
+// The saliency overlays of a few keyframes (saliency/keyframe_samples.h), one JPEG each, for `attslam report`.
+Status WriteSaliencyOverlays(const std::filesystem::path& folder,
+                             const std::vector<saliency::KeyframeSaliencySample>& samples) {
+  if (samples.empty()) return Status::Ok();
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) return Status::IoError("cannot create " + folder.string() + ": " + ec.message());
+  std::vector<unsigned char> jpeg;
+  for (const saliency::KeyframeSaliencySample& sample : samples) {
+    const std::filesystem::path path = folder / OverlayName(sample);
+    if (!cv::imencode(".jpg", saliency::SaliencyOverlay(sample.image, sample.map), jpeg,
+                      {cv::IMWRITE_JPEG_QUALITY, 85})) {
+      return Status::IoError("cannot encode " + path.string() + " as JPEG");
+    }
+    ATTSLAM_RETURN_IF_ERROR(
+        io::WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(jpeg.data()), jpeg.size())));
+  }
+  return Status::Ok();
+}
+
 // What a run writes into OUT; stats.json last (see run.h).
-constexpr const char* kOutputFiles[] = {"trajectory.txt", "keyframes.txt", "frames.csv", "keyframe_entropy.csv",
-                                        "stats.json"};
+constexpr const char* kOutputFiles[] = {"trajectory.txt",       "keyframes.txt", "frames.csv",
+                                        "keyframe_entropy.csv", "ate.csv",       "stats.json"};
+constexpr const char* kSaliencyFolder = "saliency_keyframes";  // the overlays of saliency_keyframes/*.jpg
 
 // Creates OUT, removes the outputs a previous run left there and checks, by writing a file, that OUT takes files.
 Status PrepareOutputFolder(const std::filesystem::path& out) {
@@ -234,6 +280,11 @@ Status PrepareOutputFolder(const std::filesystem::path& out) {
     }
   }
   for (const std::filesystem::path& p : leftovers) std::filesystem::remove(p, ec);
+  std::filesystem::remove_all(out / kSaliencyFolder, ec);
+  if (ec) {
+    return Status::IoError("cannot remove the previous run's " + (out / kSaliencyFolder).string() + ": " +
+                           ec.message());
+  }
   const std::filesystem::path probe = out / ".attslam_write_check";
   if (Status st = io::WriteFileAtomic(probe, "attslam\n"); !st.ok()) {
     return Status::IoError("the output folder " + out.string() + " cannot be written: " + st.message());
@@ -485,6 +536,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   }
 
   nlohmann::json j;
+  j["format"] = kRunFormat;
+  j["format_version"] = kRunFormatVersion;
   j["sequence"] = sequence.root.string();
   j["layout"] = std::string(io::DatasetLayoutName(sequence.layout));
   j["threads"] = options.threads;
@@ -540,6 +593,12 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   j["tracking_time_ms"] = TimeStats(total_ms);
   j["tracking_time_ms"]["total"] = std::accumulate(total_ms.begin(), total_ms.end(), 0.0);
   j["saliency"] = {{"source", system_options.saliency.ToString()}, {"floor", system_options.tracking.weights.floor}};
+  const std::vector<saliency::KeyframeSaliencySample> saliency_samples = system->SaliencySamples();
+  j["saliency"]["keyframe_overlays"] = nlohmann::json::array();
+  for (const saliency::KeyframeSaliencySample& sample : saliency_samples) {
+    j["saliency"]["keyframe_overlays"].push_back(
+        {{"frame", sample.frame_index}, {"file", std::string(kSaliencyFolder) + "/" + OverlayName(sample)}});
+  }
   // The second core's load: CPU seconds of the threads beside tracking over the run's wall time.
   j["cpu_s"] = {{"wall", wall_s}, {"mapping_thread", system->mapping_cpu_s()}};
   if (const SaliencyStageStats* st = system->saliency_stage_stats()) {
@@ -581,11 +640,15 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
                   {"total_ms", ms.total_ms},
                   {"ba_ms", ms.ba_ms}};
 
+  std::string ate_csv = kAteCsvHeader;  // the header alone without ground truth
   if (sequence.ground_truth && main_map >= 0 && main_count >= 3) {
     eval::EvalOptions eval_options;
     eval_options.alignment = eval::Alignment::kSim3;
     eval_options.scale_windows = eval::ScaleDriftOptions{};
-    if (sequence.ground_truth->frame == "body") eval_options.gt_T_b_c = sequence.camera.T_b_c;
+    // The camera's ground truth (T_w_c = T_w_b T_b_c), once, so that ate.csv holds the positions the ATE compared.
+    const Trajectory gt_camera = sequence.ground_truth->frame == "body"
+                                     ? eval::BodyToCamera(*sequence.ground_truth, sequence.camera.T_b_c)
+                                     : *sequence.ground_truth;
     // Each map has its own scale and frame, so each is aligned on its own; "ate" is the main map's (the one with
     // the most tracked frames), "ate_all_maps" pools the errors of every map of 3 or more tracked frames, so a
     // short broken map after a reset still counts.
@@ -594,8 +657,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
     std::size_t all_pairs = 0;
     for (const auto& [map_id, count] : tracked_per_map) {
       if (count < 3) continue;
-      Result<eval::EvalReport> report =
-          eval::Evaluate(*sequence.ground_truth, FinalTrajectory(out, map_id, false), eval_options);
+      const Trajectory estimate = FinalTrajectory(out, map_id, false);
+      Result<eval::EvalReport> report = eval::Evaluate(gt_camera, estimate, eval_options);
       if (!report.ok()) {
         per_map.push_back({{"map_id", map_id}, {"tracked_frames", count}, {"error", report.status().message()}});
         if (map_id == main_map) j["ate"] = {{"error", report.status().message()}};
@@ -612,6 +675,7 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
                          {"scale", report->alignment.scale},
                          {"window_scale_ratio", drift["ratio"]}});
       if (map_id != main_map) continue;
+      ate_csv = AteCsv(gt_camera, estimate, *report);
       summary.ate_rmse_m = e.rmse;
       summary.window_scale_ratio = report->scale_drift->ratio;
       j["ate"] = {{"rmse_m", e.rmse},
@@ -648,6 +712,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   keep_first(io::WriteTumTrajectory(options.out / "keyframes.txt", keyframes));
   keep_first(io::WriteFileAtomic(options.out / "frames.csv", FramesCsv(out)));
   keep_first(io::WriteFileAtomic(options.out / "keyframe_entropy.csv", KeyFrameEntropyCsv(keyframe_entropy)));
+  keep_first(io::WriteFileAtomic(options.out / "ate.csv", ate_csv));
+  keep_first(WriteSaliencyOverlays(options.out / kSaliencyFolder, saliency_samples));
   if (recorder) keep_first(io::WriteFileAtomic(*options.trace, recorder->Json()));
   if (write_error.ok()) keep_first(io::WriteFileAtomic(options.out / "stats.json", summary.stats_json + "\n"));
   if (!write_error.ok()) {

@@ -8,7 +8,12 @@
 //                       the pose entropy H and the entropy ratio alpha (empty when not computed)
 //   OUT/keyframe_entropy.csv  one row per keyframe made: the log-determinant of its motion's covariance and its
 //                       entropy (slam/entropy_report.h)
-//   OUT/stats.json      counts, tracking-time statistics (mean = total / frames, as the Attention-SLAM paper defines
+//   OUT/ate.csv         with ground truth: the main map's pairs as the ATE compared them (ground truth and the
+//                       Sim(3)-aligned estimate, camera positions, and the error); the header alone without
+//   OUT/saliency_keyframes/frame_<index>.jpg  with saliency on: a few keyframes, spread over the run, with their
+//                       own frame's saliency map blended over them (listed in stats.json saliency.keyframe_overlays)
+//   OUT/stats.json      format and format_version (kRunFormat), counts, tracking-time statistics (mean = total /
+//   frames, as the Attention-SLAM paper defines
 //                       mean tracking time), mapping statistics, the entropy criterion's counts and beta and, with
 //                       ground truth, the Sim(3) ATE
 // Every output is written when the run ends, however it ends: at the last frame, on a stop request (Ctrl-C), or at
@@ -33,6 +38,11 @@
 #include "runtime/slam/system.h"
 
 namespace attslam::slam {
+
+// stats.json's "format" and "format_version": what `attslam report` checks before reading a run. The version goes
+// up when a file a reader relies on changes its meaning or loses a field (not when one gains a field).
+inline constexpr const char* kRunFormat = "attslam-run";
+inline constexpr int kRunFormatVersion = 1;
 
 // --pin: the core of each thread (tracking: the caller's thread, for the run; mapping and saliency: the stage
 // threads). Unset: where the OS puts it. Unpinned, the OS now and then runs the saliency stage or mapping on

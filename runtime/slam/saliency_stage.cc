@@ -46,6 +46,7 @@ void SaliencyStage::Stop() {
   thread_->Join();
   thread_.reset();
   stats_.frames_dropped = dropped_;
+  stats_.keyframe_samples = samples_.Picked();
 }
 
 void SaliencyStage::PostFrame(SaliencyFrame frame) {
@@ -102,7 +103,7 @@ void SaliencyStage::Handle(Request& request, const Request* next) {
   if (auto* kf = std::get_if<map::NewKeyFrameMessage>(&message)) {
     // The keyframe is the frame being tracked when tracking sent it.
     if (kf->data->frame_index == request.frame.index && EnsureMap(request.frame)) {
-      Weigh(&kf->data, last_map_);
+      Weigh(&kf->data, last_map_, &request.frame);
     } else {
       ++stats_.keyframes_other_map;
     }
@@ -110,12 +111,12 @@ void SaliencyStage::Handle(Request& request, const Request* next) {
     // Keyframe 1 is the reference, held when it became one; keyframe 2 the frame that completed the map. The
     // held map is copied before EnsureMap replaces last_map_.
     if (held_index_ == init->kf1->frame_index) {
-      Weigh(&init->kf1, held_map_);
+      Weigh(&init->kf1, held_map_, nullptr);  // its image is not kept: not a sample
     } else {
       ++stats_.keyframes_other_map;  // no hold reached the stage (cannot happen while System holds every reference)
     }
     if (init->kf2->frame_index == request.frame.index && EnsureMap(request.frame)) {
-      Weigh(&init->kf2, last_map_);
+      Weigh(&init->kf2, last_map_, &request.frame);
     } else {
       ++stats_.keyframes_other_map;
     }
@@ -145,7 +146,8 @@ bool SaliencyStage::EnsureMap(const SaliencyFrame& frame) {
   return true;
 }
 
-void SaliencyStage::Weigh(std::shared_ptr<const map::KeyFrameData>* keyframe, const cv::Mat& map) {
+void SaliencyStage::Weigh(std::shared_ptr<const map::KeyFrameData>* keyframe, const cv::Mat& map,
+                          const SaliencyFrame* frame) {
   // The keyframe data is immutable once made; the weighted keyframe is a copy (one per keyframe, not per frame).
   auto weighted = std::make_shared<map::KeyFrameData>(**keyframe);
   if (!saliency::KeypointWeights(map, weighted->features.keypoints, weights_, &weighted->weights).ok()) {
@@ -154,6 +156,7 @@ void SaliencyStage::Weigh(std::shared_ptr<const map::KeyFrameData>* keyframe, co
   }
   *keyframe = std::move(weighted);
   ++stats_.keyframes_own_map;
+  if (frame != nullptr) samples_.Offer(frame->index, frame->image, map);
 }
 
 }  // namespace attslam::slam

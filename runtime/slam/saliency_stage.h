@@ -57,6 +57,7 @@
 #include "runtime/pipeline/latest_value.h"
 #include "runtime/pipeline/spsc_queue.h"
 #include "runtime/pipeline/stage_thread.h"
+#include "runtime/saliency/keyframe_samples.h"
 #include "runtime/saliency/keypoint_weights.h"
 #include "runtime/saliency/saliency_source.h"
 #include "runtime/tracking/mapping_client.h"
@@ -99,6 +100,7 @@ struct SaliencyStageStats {
   std::int64_t keyframes_other_map = 0;   // keyframes left with tracking's weights (no own map: see the .cc)
   std::vector<double> map_ms;             // per map computed, in order
   double cpu_s = 0;                       // CPU time of the stage thread over the run
+  std::vector<saliency::KeyframeSaliencySample> keyframe_samples;  // a few keyframes' maps, for the run report
 };
 
 class SaliencyStage {
@@ -146,7 +148,8 @@ class SaliencyStage {
   void Run();
   void Handle(Request& request, const Request* next);
   bool EnsureMap(const SaliencyFrame& frame);  // last_map_ is frame's map afterwards, or false
-  void Weigh(std::shared_ptr<const map::KeyFrameData>* keyframe, const cv::Mat& map);
+  // Weighs a keyframe with `map`, the map of `frame` (the keyframe's own frame), and offers it to samples_.
+  void Weigh(std::shared_ptr<const map::KeyFrameData>* keyframe, const cv::Mat& map, const SaliencyFrame* frame);
 
   std::unique_ptr<saliency::SaliencySource> source_;
   std::string source_name_;
@@ -163,6 +166,7 @@ class SaliencyStage {
   Status failure_status_;           // written once by the stage thread before failed_ is released
   std::atomic<bool> failed_{false};
   SaliencyStageStats stats_;        // stage thread until Stop
+  saliency::KeyframeSaliencySamples samples_;  // stage thread; into stats_ at Stop
   std::int64_t dropped_ = 0;        // tracking thread; into stats_ at Stop
   std::optional<pipeline::StageThread> thread_;
   trace::Track* trace_ = nullptr;

@@ -157,6 +157,7 @@ Result<tracking::FrameResult> System::ProcessFrameStages(const cv::Mat& image, s
   if (result.ok()) {  // on the tracking thread, so part of the frame's tracking time
     result->timings.saliency_ms = saliency_ms;
     result->timings.total_ms += saliency_ms;
+    if (result->keyframe) saliency_samples_.Offer(index, image, saliency_map_);
   }
   return result;
 }
@@ -191,6 +192,11 @@ void System::Finish() {
   if (finished_) return;
   finished_ = true;
   if (threaded_) threaded_->Stop();
+}
+
+std::vector<saliency::KeyframeSaliencySample> System::SaliencySamples() const {
+  if (const SaliencyStageStats* st = saliency_stage_stats()) return st->keyframe_samples;
+  return saliency_samples_.Picked();
 }
 
 const SaliencyStageStats* System::saliency_stage_stats() const {

@@ -76,6 +76,9 @@ class System {
   std::vector<mapping::KeyFrameRecord> KeyFrames() const;
   // The saliency stage's counts and times (threaded mode with a saliency source), else null.
   const SaliencyStageStats* saliency_stage_stats() const;
+  // A few keyframes with their own frame's saliency map, spread over the run (saliency/keyframe_samples.h);
+  // empty without a saliency source.
+  std::vector<saliency::KeyframeSaliencySample> SaliencySamples() const;
   // The saliency stage's error (threaded mode), if a map failed after the last frame ProcessFrame reported.
   std::optional<Status> saliency_failure() const;
   // CPU time of the mapping thread (threaded mode), else 0.
@@ -101,6 +104,7 @@ class System {
   // map. (Threaded mode: the source belongs to the pipeline's saliency stage.)
   std::unique_ptr<saliency::SaliencySource> saliency_;
   cv::Mat saliency_map_;
+  saliency::KeyframeSaliencySamples saliency_samples_;  // synchronous mode: the keyframes' maps
   trace::Track* trace_ = nullptr;  // the tracking thread's track, null without a trace
   bool finished_ = false;
 };

@@ -145,6 +145,13 @@ TEST_F(CompareCli, TableIsTheMedianOfTheRunsOwnStats) {
 
   const std::string md = Read(out / "compare.md");
   EXPECT_EQ(r.out, md);  // the table is printed too
+  // The side-by-side page of run 0 of each configuration, the baseline first (attslam report).
+  const std::string page = Read(out / "report_seq.html");
+  const std::size_t baseline = page.find("\"label\":\"none / entropy off\""),
+                    centre = page.find("\"label\":\"centre / entropy off\"");
+  EXPECT_NE(centre, std::string::npos);
+  EXPECT_LT(baseline, centre);
+  EXPECT_NE(r.err.find("attslam compare: wrote " + (out / "report_seq.html").string()), std::string::npos) << r.err;
   EXPECT_NE(md.find("| seq | none | off | "), std::string::npos) << md;
   EXPECT_NE(md.find("| average | centre | off | "), std::string::npos) << md;
   EXPECT_NE(md.find("- `attslam run --threads 1`, 2 runs per configuration, the first 120 frames\n"),

@@ -8,3 +8,4 @@ target_compile_definitions(test_saliency_allocation PRIVATE ATTSLAM_SOURCE_DIR="
 attslam_add_test(test_saliency_keypoint_weights SOURCES keypoint_weights_test.cc LIBS attslam::saliency LABEL unit)
 attslam_add_test(test_saliency_map_directory SOURCES map_directory_test.cc LIBS attslam::saliency LABEL unit)
 target_compile_definitions(test_saliency_map_directory PRIVATE ATTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+attslam_add_test(test_saliency_keyframe_samples SOURCES keyframe_samples_test.cc LIBS attslam::saliency LABEL unit)

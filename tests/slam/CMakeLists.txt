@@ -32,23 +32,24 @@ attslam_add_test(test_slam_replay_pacer SOURCES replay_pacer_test.cc LIBS attsla
 # start): a different sequence. Then (issue 15, session 10) the built-in default's trajectory and stats.json changed
 # with the trajectory output (frames follow the newest keyframe, culled keyframes solved again against the final
 # map) while its keyframes.txt stayed the same; the shared-renderer V1_01 changed with the initialisation's F-first
-# zone too (now F at frame 110).
+# zone too (now F at frame 110). Then stats.json alone changed when it gained "format": "attslam-run",
+# "format_version" and saliency.keyframe_overlays (for `attslam report`); trajectories and keyframes unchanged.
 set(digest_script ${CMAKE_CURRENT_SOURCE_DIR}/run_digest.cmake)
 set(digest_common -DATTSLAM=$<TARGET_FILE:attslam> -DDATA_DEFAULT=${ATTSLAM_SHARED_DATA})
 add_test(NAME slam.digest.builtin_default
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_default
-    "-DEXPECTED=679d8cb8c18e28535fe7f77aafa2b5d903e5a53badeef0f0cd1133b28c94080d;599be3ad3c988aa04b0d60a451cddf91c3b407fdf9e0060645795af7ba865287;0612dc849dff4d0278afaa00eefbff8dde096115f9e4bd29df51d9eb9015c78c"
+    "-DEXPECTED=679d8cb8c18e28535fe7f77aafa2b5d903e5a53badeef0f0cd1133b28c94080d;599be3ad3c988aa04b0d60a451cddf91c3b407fdf9e0060645795af7ba865287;2a24436fc158471e53e5627630ace85ea6a6fdb8be942d96f8a79f89926fe20e"
     -P ${digest_script})
 add_test(NAME slam.digest.euroc_v1_01_micro
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_micro
     -DDATA_SEQUENCE=euroc/V1_01_micro
-    "-DEXPECTED=7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;ccee1059153282071a51f9d870aa1144f4ebeec2abdf0feea3433f9274b5e239"
+    "-DEXPECTED=7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;7b035cd8ab1be5dce3c4df90f6129bf2744cea13c35172e7dad1be36dba76c24;6ea7785c17e56021fd2e8682a95fc7400c627a5b4441c02c5acfd4227aa03b57"
     -P ${digest_script})
 # 600 frames (30 s) of V1_01_easy from the shared renderer, seed 1, fountain textures; rendered once per build tree.
 add_test(NAME slam.digest.shared_renderer_v1_01_600
   COMMAND ${CMAKE_COMMAND} ${digest_common} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/digest_v1_01_600
     -DRENDER_GT=euroc_gt/V1_01_easy.txt "-DRENDER_ARGS=--seed;1;--duration-s;30"
-    "-DEXPECTED=1724d052547e4bf2d9827d450e3b001073fa6ba7fc4cecc53d998aca53e962fc;4da60a684eee2579d814f43c41a6e8cf19041303cea043c727b57096a7a9a12d;e7a69c6e687894db0821f207e67e984aa92ce1c61d8d992bccf0819cab8ac63e"
+    "-DEXPECTED=1724d052547e4bf2d9827d450e3b001073fa6ba7fc4cecc53d998aca53e962fc;4da60a684eee2579d814f43c41a6e8cf19041303cea043c727b57096a7a9a12d;08414b0c438c67fe5480734b294555bf6af15d64a938fc6bae5c39dbf85f6d65"
     -P ${digest_script})
 set_tests_properties(slam.digest.builtin_default slam.digest.euroc_v1_01_micro slam.digest.shared_renderer_v1_01_600
   PROPERTIES LABELS integration SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 1200)

@@ -5,8 +5,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -137,12 +139,27 @@ TEST(RunCli, RealtimeReplayTracksOrDropsEveryFrameAndReportsLatency) {
   std::ifstream csv(dir / "queue" / "frames.csv");
   std::string header, line;
   std::getline(csv, header);
-  ASSERT_NE(header.find(",dropped_before,queue_wait_ms,latency_ms"), std::string::npos) << header;
+  ASSERT_NE(header.find(",dropped_before,queue_wait_ms,latency_ms,"), std::string::npos) << header;
+  auto fields_of = [](const std::string& text) {
+    std::vector<std::string> fields;
+    std::stringstream ss(text);
+    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+    if (!text.empty() && text.back() == ',') fields.push_back("");
+    return fields;
+  };
+  const std::vector<std::string> names = fields_of(header);
+  auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  const std::size_t dropped_at = column("dropped_before"), wait_at = column("queue_wait_ms"),
+                    latency_at = column("latency_ms");
+  ASSERT_LT(latency_at, names.size());
   int rows = 0;
   while (std::getline(csv, line)) {
-    const std::size_t c3 = line.rfind(','), c2 = line.rfind(',', c3 - 1), c1 = line.rfind(',', c2 - 1);
-    EXPECT_EQ(line.substr(c1 + 1, c2 - c1 - 1), "0") << line;
-    const double wait = std::stod(line.substr(c2 + 1, c3 - c2 - 1)), latency = std::stod(line.substr(c3 + 1));
+    const std::vector<std::string> fields = fields_of(line);
+    ASSERT_EQ(fields.size(), names.size()) << line;
+    EXPECT_EQ(fields[dropped_at], "0") << line;
+    const double wait = std::stod(fields[wait_at]), latency = std::stod(fields[latency_at]);
     EXPECT_GE(wait, 0.0) << line;
     EXPECT_GE(latency, wait) << line;
     ++rows;
@@ -206,6 +223,50 @@ std::map<std::tuple<std::string, std::string, long long>, std::vector<Slice>> Re
   return slices;
 }
 
+// What `attslam report` reads beside stats.json: the run format, ate.csv holding exactly the pairs the ATE was
+// computed from, and the saliency overlays of keyframes (JPEG files of frames that are keyframes).
+void ExpectReportOutputs(const fs::path& out, const nlohmann::json& stats,
+                         const std::vector<std::map<std::string, std::string>>& rows) {
+  EXPECT_EQ(stats["format"], "attslam-run");
+  EXPECT_EQ(stats["format_version"], 1);
+  std::ifstream ate(out / "ate.csv");
+  std::string line;
+  std::getline(ate, line);
+  EXPECT_EQ(line, "timestamp_ns,gt_x,gt_y,gt_z,est_x,est_y,est_z,error_m");
+  double sum2 = 0;
+  int pairs = 0;
+  while (std::getline(ate, line)) {
+    double v[8];
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5],
+                          &v[6], &v[7]),
+              8)
+        << line;
+    EXPECT_NEAR(std::hypot(v[1] - v[4], v[2] - v[5], v[3] - v[6]), v[7], 2e-6) << line;
+    sum2 += v[7] * v[7];
+    ++pairs;
+  }
+  ASSERT_EQ(pairs, stats["ate"]["pairs"].get<int>());
+  EXPECT_NEAR(std::sqrt(sum2 / pairs), stats["ate"]["rmse_m"].get<double>(), 1e-6);
+  std::set<long long> keyframe_frames;
+  for (const auto& row : rows) {
+    if (row.at("keyframe") == "1") keyframe_frames.insert(std::stoll(row.at("index")));
+  }
+  const nlohmann::json& overlays = stats["saliency"]["keyframe_overlays"];
+  ASSERT_GE(overlays.size(), 1u);
+  EXPECT_LE(overlays.size(), 6u);
+  long long previous = -1;
+  for (const nlohmann::json& o : overlays) {
+    const long long frame = o["frame"].get<long long>();
+    EXPECT_GT(frame, previous);
+    previous = frame;
+    EXPECT_EQ(keyframe_frames.count(frame), 1u) << "overlay of frame " << frame << ", not a keyframe";
+    std::ifstream jpeg(out / o["file"].get<std::string>(), std::ios::binary);
+    unsigned char magic[2] = {0, 0};
+    jpeg.read(reinterpret_cast<char*>(magic), 2);
+    EXPECT_TRUE(magic[0] == 0xFF && magic[1] == 0xD8) << o["file"];
+  }
+}
+
 // --trace: one track per thread; every frame has its frame and ORB slices on the tracking thread, every tracked
 // frame its pose and local-map slices inside its frame slice, every keyframe its steps on the mapping thread
 // (on the tracking thread with --threads 1), every saliency map a slice on the saliency thread; stats.json counts
@@ -234,6 +295,7 @@ TEST(RunCli, TraceHasEveryStageOfEveryFrameOnItsThread) {
 
     const auto rows = ReadFramesCsv(out / "frames.csv");
     ASSERT_EQ(rows.size(), 150u);
+    ExpectReportOutputs(out, stats, rows);
     int tracked = 0, keyframes = 0, initialising = 0;
     for (const auto& row : rows) {
       const long long f = std::stoll(row.at("index"));
