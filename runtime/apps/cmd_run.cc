@@ -150,6 +150,7 @@ int RunRun(const std::vector<std::string>& argv) {
       ->capture_default_str();
   std::string entropy_mode;
   double entropy_threshold = EntropyKeyFrameOptions{}.threshold;
+  std::string init_thread = "auto";
   app.add_option("--entropy", entropy_mode,
                  "entropy-ratio keyframes: off (ORB-SLAM's rules), veto (Attention-SLAM: no keyframe while alpha > "
                  "the threshold), trigger (a keyframe when alpha < it), both [default: off, or Entropy.mode]")
@@ -162,6 +163,13 @@ int RunRun(const std::vector<std::string>& argv) {
   app.add_flag("--skip-bad-frames", o.skip_bad_frames,
                "skip a frame whose image is missing, unreadable or of the wrong size, with a warning (counted in "
                "stats.json), instead of stopping the run there with an error");
+  app.add_option("--init-thread", init_thread,
+                 "with --threads 2, where the two-view initialisation attempts run: tracking (inline, 5 to 20 ms a "
+                 "frame while the camera moves before a map exists), second-core (a worker beside mapping: the "
+                 "tracking thread only hands frames over), auto (second-core under --realtime, else tracking)")
+      ->type_name("WHERE")
+      ->check(CLI::IsMember({"auto", "tracking", "second-core"}))
+      ->capture_default_str();
   app.add_flag("--realtime", o.realtime.enabled,
                "deliver the frames at their timestamps (a camera's rate) instead of as fast as tracking goes");
   app.add_option("--rate", o.realtime.rate, "replay speed of --realtime: 2 is twice the recorded rate")
@@ -186,6 +194,7 @@ int RunRun(const std::vector<std::string>& argv) {
       ->capture_default_str();
   app.add_flag("--json", json, "print stats.json instead of the summary");
   if (const std::optional<int> exit_code = ParseCommandLine(app, text, argv)) return *exit_code;
+  if (init_thread != "auto") o.init_on_second_core = init_thread == "second-core";
   Result<saliency::SaliencySpec> saliency_spec = saliency::SaliencySpec::Parse(saliency_name);
   if (!saliency_spec.ok()) {
     PrintError("run", saliency_spec.status().WithContext("--saliency"));

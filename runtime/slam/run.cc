@@ -340,6 +340,7 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
   SystemOptions system_options = options.system;
   system_options.threads = options.threads;
   system_options.mapping_core = options.pin.mapping;
+  system_options.init_on_second_core = options.init_on_second_core.value_or(options.realtime.enabled);
   system_options.saliency_core = options.pin.saliency;
   system_options.tracking.two_view.seed = options.seed;
   if (sequence.orb) system_options.tracking.orb = *sequence.orb;
@@ -468,6 +469,15 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
     loops.push_back(LoopStats(static_cast<int>(loops.size()), out.frames, loop_first_result, true));
   }
   system->Finish();
+  // The init worker's attempts on the rows of the frames they were made on (those rows say "submitted" so far).
+  if (!system->worker_init_attempts().empty()) {
+    std::unordered_map<std::int64_t, std::size_t> row_of;
+    for (std::size_t i = 0; i < out.frames.size(); ++i) row_of[out.frames[i].index] = i;
+    for (const tracking::Tracker::FrameInitAttempt& a : system->worker_init_attempts()) {
+      const auto it = row_of.find(a.frame_index);
+      if (it != row_of.end()) out.frames[it->second].init_attempt = a.attempt;
+    }
+  }
   const double wall_s = MsSince(run_start) / 1000.0;
   if (input_error.ok()) {
     // A saliency map that failed on the second core after the last frame was tracked.
@@ -517,6 +527,8 @@ Result<RunSummary> RunSequence(const RunOptions& options, const std::atomic<bool
                                  {"triangulated", is.triangulated},
                                  {"depth_spread_p90_p10", is.depth_spread},
                                  {"kept_by_mapping", f.initialized_here}});
+      // With the init worker, keyframe 2 is an earlier frame than the one that started on the map.
+      if (is.frame_index != f.index) initializations.back()["keyframe2_frame"] = is.frame_index;
     }
   }
   summary.tracked_ratio_after_init =

@@ -86,6 +86,9 @@ struct RunOptions {
   // Frames delivered at their stamps (replay_pacer.h) instead of as fast as tracking goes; dropped frames, queue
   // waits and end-to-end latency go into frames.csv and stats.json ("realtime").
   RealtimeOptions realtime;
+  // Two threads: two-view initialisation on the second core (SystemOptions::init_on_second_core). Unset: on under
+  // --realtime (where the worker attempts every frame), off otherwise.
+  std::optional<bool> init_on_second_core;
   // Chrome trace-event JSON of every stage of every frame on every thread (core/trace.h), written at the end (also
   // after Ctrl-C); stats.json "trace" says how many events each thread recorded and lost to the ring's wrap-around.
   std::optional<std::filesystem::path> trace;

@@ -9,7 +9,10 @@
 //   frame    PostFrame, at the start of every frame: "this is the newest frame". Never waits; when the queue is
 //            nearly full the request is dropped (counted): tracking does not need a map of every frame.
 //   hold     Hold, after a frame became the two-view initialisation's reference: its own map is kept until the
-//            initial map message, whose first keyframe it weights.
+//            initial map message, whose first keyframe it weights. Only when tracking initialises inline (not
+//            SystemOptions::init_on_second_core): the init worker makes its initial map from frames a few
+//            frames back, whose maps the stage no longer has, so that map's two keyframes keep the weights their
+//            frames were tracked with (from the newest map then) and count as keyframes_other_map.
 //   message  Send (through SaliencyRelayPort, tracking's MappingPort): a MappingMessage with the frame being
 //            tracked. A new keyframe's weights are replaced by those of its own frame's map, the initial map's two
 //            keyframes by the held map and the map of the frame that completed it; then the message goes on to

@@ -96,6 +96,7 @@ Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, con
   tracking::MappingPort* port = nullptr;
   pipeline::InterruptFlag* ba_interrupt = nullptr;
   if (trace != nullptr) system->trace_ = trace->AddTrack("tracking");
+  trace::Track* init_track = nullptr;  // the init worker's (threaded mode)
   if (options.threads == 1) {
     system->sync_ = std::make_unique<SyncPipeline>(options.mapping, camera, pyramid, isa);
     system->sync_->mapper.set_trace(system->trace_);  // mapping runs on the tracking thread
@@ -110,6 +111,7 @@ Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, con
     if (trace != nullptr) {
       system->threaded_->mapper.set_trace(trace->AddTrack("mapping"));
       if (system->threaded_->saliency) system->threaded_->saliency->set_trace(trace->AddTrack("saliency"));
+      if (options.init_on_second_core) init_track = trace->AddTrack("initialisation");
     }
     ATTSLAM_RETURN_IF_ERROR(system->threaded_->Start(options.mapping_core, options.saliency_core));
     port = system->threaded_->port();
@@ -117,6 +119,9 @@ Result<std::unique_ptr<System>> System::Create(const SystemOptions& options, con
   }
   ATTSLAM_ASSIGN_OR_RETURN(system->tracker_, tracking::Tracker::Create(options.tracking, camera, port, ba_interrupt));
   system->tracker_->set_trace(system->trace_);
+  if (options.threads == 2 && options.init_on_second_core) {
+    ATTSLAM_RETURN_IF_ERROR(system->tracker_->StartInitWorker(options.mapping_core, init_track));
+  }
   return system;
 }
 

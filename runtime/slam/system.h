@@ -7,7 +7,9 @@
 //   threaded (threads = 2)     pipeline::ThreadedLink: tracking on the caller's thread, mapping on its own (pinned
 //                              to SystemOptions::mapping_core when set) behind a bounded message queue, a reply queue
 //                              and a snapshot mailbox. Tracking never waits for mapping except for the snapshot of a
-//                              freshly initialised map; a keyframe wanted while mapping is busy is not inserted
+//                              freshly initialised map, and not even then with init_on_second_core (the two-view
+//                              attempts on a worker thread, tracking/init_worker.h); a keyframe wanted while
+//                              mapping is busy is not inserted
 //                              (ORB-SLAM's monocular rule) and local BA is asked to stop early through the link's
 //                              InterruptFlag.
 // The System owns the pipeline, the pipeline owns mapping, and tracking holds only its port.
@@ -50,6 +52,12 @@ struct SystemOptions {
   // the caller pins: RunOptions::pin). Unset: where the OS puts them.
   std::optional<int> mapping_core;
   std::optional<int> saliency_core;
+  // Threaded: two-view initialisation on the init worker (on mapping's core when pinned) instead of the tracking
+  // thread, where its attempts cost 5 to 20 ms a frame while the camera moves before a map exists. Off by
+  // default for runs as fast as tracking goes: the worker then attempts only every second or third frame, which
+  // on the built-in hand-held start sometimes meets a marginal (~1.0 deg) solve that tracking loses, and resets
+  // (2 of 24 loaded runs; inline 0 of 24). RunOptions turns it on for --realtime, where it attempts every frame.
+  bool init_on_second_core = false;
   int queue_capacity = 8;   // keyframe messages in flight
   int saliency_queue_capacity = 64;  // threaded saliency: frame requests, holds and messages in flight
   // Attention-SLAM: the saliency source whose maps weight every keypoint (none: the ORB-SLAM baseline) and the
@@ -74,6 +82,10 @@ class System {
 
   // After Finish():
   std::vector<mapping::KeyFrameRecord> KeyFrames() const;
+  // The init worker's attempts with their frames (threaded mode), for frames.csv; empty without the worker.
+  const std::vector<tracking::Tracker::FrameInitAttempt>& worker_init_attempts() const {
+    return tracker_->worker_init_attempts();
+  }
   // The saliency stage's counts and times (threaded mode with a saliency source), else null.
   const SaliencyStageStats* saliency_stage_stats() const;
   // A few keyframes with their own frame's saliency map, spread over the run (saliency/keyframe_samples.h);

@@ -4,6 +4,7 @@
 attslam_add_layer(tracking
   SOURCES
     entropy_criterion.cc
+    init_worker.cc
     keyframe_decision.cc
     keyframe_insertion.cc
     local_map.cc

@@ -21,6 +21,17 @@ class MotionModel {
     velocity_ = T_c_w * last_T_c_w.inverse();
     valid_ = true;
   }
+  // After frame k was tracked at T_c_w, `frames` frames after one at past_T_c_w (no frame tracked between): the
+  // constant velocity that covers that motion in `frames` steps, V = Exp(Log(T_c_w past_T_c_w^-1) / frames).
+  // The first frame tracked after the init worker's map is a few frames after keyframe 2 (tracker.h).
+  void UpdateOver(const SE3d& T_c_w, const SE3d& past_T_c_w, int frames) {
+    if (frames <= 1) {
+      Update(T_c_w, past_T_c_w);
+      return;
+    }
+    velocity_ = SE3d::Exp((T_c_w * past_T_c_w.inverse()).Log() / static_cast<double>(frames));
+    valid_ = true;
+  }
   void Invalidate() { valid_ = false; }
   // The pose guess for the frame after the one at last_T_c_w (meaningful only while valid()).
   SE3d Predict(const SE3d& last_T_c_w) const { return velocity_ * last_T_c_w; }

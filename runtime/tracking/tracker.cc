@@ -58,6 +58,16 @@ Result<std::unique_ptr<Tracker>> Tracker::Create(const TrackerOptions& options, 
   init_orb.features *= options.init_feature_factor;
   ATTSLAM_ASSIGN_OR_RETURN(std::unique_ptr<frontend::FeatureExtractor> init_extractor,
                            frontend::FeatureExtractor::Create(init_orb, camera));
+  // Warm-up: each extractor's first image sizes its pyramid and keypoint buffers (and OpenCV its own state), about
+  // 10 ms that would otherwise fall on the first frame and on the first frame after initialisation (the tail).
+  // A fixed noise image, so that the buffers reach the sizes of a textured frame; the extractors keep no state
+  // from one image to the next, so the frames' results do not change.
+  cv::Mat noise(camera.height(), camera.width(), CV_8UC1);
+  cv::RNG rng(0x5eed);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+  frontend::FrameFeatures discard;
+  ATTSLAM_RETURN_IF_ERROR(extractor->Extract(noise, &discard));
+  ATTSLAM_RETURN_IF_ERROR(init_extractor->Extract(noise, &discard));
   return std::unique_ptr<Tracker>(
       new Tracker(options, camera, port, ba_interrupt, std::move(extractor), std::move(init_extractor)));
 }
@@ -124,7 +134,7 @@ Result<FrameResult> Tracker::Track(const cv::Mat& image, std::int64_t index, Tim
   } else {
     Lost(&result);
   }
-  if (result.tracked || result.initialized_here) {
+  if (result.tracked) {  // an initialised frame is tracked, except one the worker's map could not place
     std::swap(last_, current_);
     last_valid_ = true;
   } else if (state_.state() != TrackingState::kLost) {
@@ -151,7 +161,18 @@ void Tracker::TakeNewSnapshot() {
   last_.CarryMatches(*local_map_.snapshot());
 }
 
+Status Tracker::StartInitWorker(std::optional<int> core, trace::Track* track) {
+  ATTSLAM_CHECK(!init_worker_);
+  worker_attempts_.reserve(4096);  // a few minutes of frames at 20 Hz before growing
+  init_worker_ = std::make_unique<InitWorker>(&initializer_, &keyframe_ids_);
+  return init_worker_->Start(core, track);
+}
+
 void Tracker::Initialize(FrameResult* result) {
+  if (init_worker_) {
+    InitializeWithWorker(result);
+    return;
+  }
   map::InitialMapMessage message;
   InitTimings timings;
   const SteadyClock::time_point ti = SteadyClock::now();
@@ -203,6 +224,86 @@ void Tracker::Initialize(FrameResult* result) {
   result->T_c_w = current_.T_c_w;
   result->reference_kf = kf.id;
   result->matches = current_.NumMatches();
+}
+
+void Tracker::InitializeWithWorker(FrameResult* result) {
+  const SteadyClock::time_point ti = SteadyClock::now();
+  InitAttempt& attempt = result->init_attempt.emplace();
+  const auto end = [&] {
+    if (trace_ != nullptr) {
+      trace_->Slice("initialise", ti, SteadyClock::now(), current_.index,
+                    {{"step", static_cast<double>(static_cast<int>(attempt.step))}});
+    }
+    result->timings.matching_ms += MsSince(ti);
+  };
+  if (awaiting_map_) {
+    // AcceptsKeyFrames: every message sent has been answered, the initial map's included (mapping publishes the
+    // snapshot of a kept map before it answers).
+    if (!mapping_.AcceptsKeyFrames()) {
+      attempt.step = InitStep::kAwaitingMap;
+      end();
+      return;
+    }
+    awaiting_map_ = false;
+    TakeNewSnapshot();
+    result->init_solve = pending_solve_;
+    if (StartOnInitialMap(result)) {
+      // Tracked (or lost) against the new map like any frame, with that step's own slices and times; this slice
+      // only marks where initialisation ended. The frame has no init step of its own.
+      if (trace_ != nullptr) trace_->Slice("initialise", ti, SteadyClock::now(), current_.index, {{"map_made", 1.0}});
+      result->init_attempt.reset();
+      return;
+    }
+    // Mapping dropped the map (too few points after the initial BA): the worker is idle, so the initialiser is
+    // tracking's to give its reference back.
+    initializer_.RestoreReference();
+  }
+  if (InitOutcome* outcome = init_worker_->Take()) {
+    worker_attempts_.push_back({outcome->frame_index, outcome->attempt});
+    if (outcome->step == InitStep::kMapMade) {
+      pending_solve_ = outcome->solve;
+      pending_kf2_ = outcome->message.kf2->id;
+      mapping_.Send(std::move(outcome->message));
+      awaiting_map_ = true;
+      attempt.step = InitStep::kAwaitingMap;
+      end();
+      return;
+    }
+  }
+  if (init_worker_->idle()) {
+    init_worker_->Submit(current_, state_.map_id());
+    attempt.step = InitStep::kSubmitted;
+  } else {
+    attempt.step = InitStep::kWorkerBusy;
+  }
+  end();
+}
+
+bool Tracker::StartOnInitialMap(FrameResult* result) {
+  const map::LocalMapSnapshot* snapshot = local_map_.snapshot();
+  const int slot = snapshot && snapshot->map_id == state_.map_id() ? snapshot->KeyFrameSlot(pending_kf2_) : -1;
+  if (slot < 0) return false;
+  const map::SnapshotKeyFrame& kf = snapshot->keyframes[slot];
+  keyframes_.KeyFrameMade(pending_solve_.frame_index, kf.id, kf.T_c_w);
+  state_.OnInitialized();
+  motion_.Invalidate();
+  result->initialized_here = true;
+  // This frame comes a few frames after keyframe 2 (the worker's attempt and mapping's initial BA took them): it is
+  // tracked against the new map from keyframe 2's pose, with a recovery's wide window. Keyframe 2 itself has no
+  // pose entropy then (no pose-only solve of its own frame).
+  last_.T_c_w = kf.T_c_w;
+  last_valid_ = false;
+  if (TrackReferenceKeyFrame(options_.lost_search_radius, result) && TrackLocalMap(result)) {
+    Tracked(result);
+    // The next frame predicts its pose from the motion since keyframe 2, spread over the frames between, rather
+    // than searching keyframe 2's points again from this pose: keyframe 2 lies several frames back, and on a
+    // hand-held start that search found too few matches to keep a young map (measured: 4 of 12 runs reset).
+    motion_.UpdateOver(current_.T_c_w, kf.T_c_w, static_cast<int>(current_.index - pending_solve_.frame_index));
+    result->method = "init";
+  } else {
+    Lost(result);
+  }
+  return true;
 }
 
 bool Tracker::TrackPose(FrameResult* result) {

@@ -18,13 +18,18 @@
 //   2. The newest snapshot, if mapping published one; the last frame's matches move to it by point id.
 //   3. By state:
 //      not initialised  two-view initialisation; on success the two keyframes and points go to mapping, and
-//                       tracking waits for mapping's answer, the first snapshot of the new map.
+//                       tracking waits for mapping's answer, the first snapshot of the new map. With an init
+//                       worker (StartInitWorker, the two-thread pipeline) the attempts run on the worker's thread
+//                       and nothing waits: the frame is handed over, a map the worker made is sent to mapping,
+//                       and the first frame after mapping's answer is tracked against the new map from keyframe
+//                       2's pose (init_worker.h).
 //      ok / lost        the state's searches in order until one gives a pose (each refined), then the local
 //                       map (refined again). Tracked: the motion model is updated. Not tracked: lost, and after
 //                       the reset rule the map is given up and initialisation starts over on a new map.
 //   4. The pose entropy of the frame (entropy_criterion.h), the keyframe decision (ORB-SLAM's rules, then the
 //      entropy criterion when on) and, if positive, a NewKeyFrameMessage; when mapping is busy, a BA interrupt.
-// Nothing here blocks on mapping except the one wait for the snapshot of a freshly initialised map.
+// Nothing here blocks on mapping except, without an init worker, the one wait for the snapshot of a freshly
+// initialised map.
 #pragma once
 
 #include <cstdint>
@@ -47,6 +52,7 @@
 #include "runtime/matching/matcher.h"
 #include "runtime/saliency/keypoint_weights.h"
 #include "runtime/tracking/entropy_criterion.h"
+#include "runtime/tracking/init_worker.h"
 #include "runtime/tracking/keyframe_decision.h"
 #include "runtime/tracking/keyframe_insertion.h"
 #include "runtime/tracking/local_map.h"
@@ -150,9 +156,22 @@ class Tracker {
   Result<FrameResult> Track(const cv::Mat& image, std::int64_t index, TimestampNs stamp,
                             const FrameSaliency* saliency = nullptr);
 
+  // Runs two-view initialisation on a thread of its own (init_worker.h), pinned to `core` if given, each attempt
+  // a slice on `track` if not null. Before the first Track; once.
+  Status StartInitWorker(std::optional<int> core, trace::Track* track);
+  // With the init worker: each attempt it made, with the frame it was made on, in order (frames.csv shows them
+  // on their frames' rows).
+  struct FrameInitAttempt {
+    std::int64_t frame_index = -1;
+    InitAttempt attempt;
+  };
+  const std::vector<FrameInitAttempt>& worker_init_attempts() const { return worker_attempts_; }
+
   TrackingState state() const { return state_.state(); }
-  // The frame two-view initialisation is matching against (its keyframe 1 if it succeeds), while it has one.
+  // The frame two-view initialisation is matching against (its keyframe 1 if it succeeds), while it has one;
+  // never with the init worker (which owns the initialiser while it works).
   std::optional<std::int64_t> init_reference() const {
+    if (init_worker_) return std::nullopt;
     return initializer_.has_reference() ? std::optional<std::int64_t>(initializer_.reference_index()) : std::nullopt;
   }
   int resets() const { return state_.resets(); }
@@ -168,6 +187,9 @@ class Tracker {
 
   void TakeNewSnapshot();
   void Initialize(FrameResult* result);
+  void InitializeWithWorker(FrameResult* result);
+  // With the worker: the frame after mapping answered the initial map; false when mapping dropped the map.
+  bool StartOnInitialMap(FrameResult* result);
   bool TrackPose(FrameResult* result);  // the state's searches, then the local map
   bool RunSearch(PoseSearch search, FrameResult* result);
   bool TrackWithMotionModel(FrameResult* result);
@@ -198,6 +220,13 @@ class Tracker {
   // pose while tracking is lost (recovery starts from it), but not its matches.
   bool last_valid_ = false;
   trace::Track* trace_ = nullptr;
+  // With the init worker: a map it made was sent to mapping, whose answer has not been taken yet.
+  bool awaiting_map_ = false;
+  InitSolve pending_solve_;
+  map::KeyFrameId pending_kf2_ = map::kNoId;
+  std::vector<FrameInitAttempt> worker_attempts_;
+  // Last: stopped and destroyed first, before the initialiser and the ids it works on.
+  std::unique_ptr<InitWorker> init_worker_;
 };
 
 }  // namespace attslam::tracking

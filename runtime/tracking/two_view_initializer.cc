@@ -23,6 +23,12 @@ const char* InitStepName(InitStep step) {
       return "solve_failed";
     case InitStep::kMapMade:
       return "map_made";
+    case InitStep::kSubmitted:
+      return "submitted";
+    case InitStep::kWorkerBusy:
+      return "worker_busy";
+    case InitStep::kAwaitingMap:
+      return "awaiting_map";
   }
   return "?";
 }
@@ -106,6 +112,7 @@ InitStep TwoViewInitializer::Add(const TrackedFrame& frame, int map_id, KeyFrame
   last_attempt_.step = InitStep::kMapMade;
 
   last_solve_.reference_index = reference_.index;
+  last_solve_.frame_index = frame.index;
   last_solve_.model = two_view->model;
   last_solve_.h_ratio = last_attempt_.h_ratio;
   last_solve_.parallax_deg = two_view->parallax_deg;

@@ -45,8 +45,23 @@ struct TwoViewInitializerOptions {
 
 // What one Add did, and the time it spent (the message is only filled for kMapMade).
 // kNoMotion: matched, but too little motion since the reference to try a solve (min_motion_deg).
-enum class InitStep { kReferenceSet, kNoReference, kRestarted, kNoMotion, kSolveFailed, kMapMade };
-// "reference_set", "no_reference", "restarted", "no_motion", "solve_failed", "map_made"
+// The last three are not Add's but the tracker's, when the initialiser runs on its own thread (init_worker.h):
+// kSubmitted, the frame was handed to the worker (frames.csv shows the worker's step instead once it is known);
+// kWorkerBusy, the worker was still on an earlier frame, so this one is not attempted; kAwaitingMap, a map was
+// made and mapping's answer (the initial BA) has not come yet.
+enum class InitStep {
+  kReferenceSet,
+  kNoReference,
+  kRestarted,
+  kNoMotion,
+  kSolveFailed,
+  kMapMade,
+  kSubmitted,
+  kWorkerBusy,
+  kAwaitingMap
+};
+// "reference_set", "no_reference", "restarted", "no_motion", "solve_failed", "map_made", "submitted",
+// "worker_busy", "awaiting_map"
 const char* InitStepName(InitStep step);
 
 // One Add as frames.csv tabulates it while initialising: what it did, against which reference, with how many
@@ -68,6 +83,7 @@ struct InitTimings {
 // The two-view solve that made a map (kMapMade), for stats.json: what it was made from.
 struct InitSolve {
   std::int64_t reference_index = -1;  // the reference frame (keyframe 1)
+  std::int64_t frame_index = -1;      // the frame solved against it (keyframe 2)
   geometry::TwoViewModel model = geometry::TwoViewModel::kNone;
   double h_ratio = 0;       // S_H / (S_H + S_F)
   double parallax_deg = 0;  // the reconstruction's (two_view.h)
@@ -90,6 +106,12 @@ class TwoViewInitializer {
   const InitAttempt& last_attempt() const { return last_attempt_; }
   // Drops the reference (a reset).
   void Restart() { has_reference_ = false; }
+  // Mapping dropped the map of the last kMapMade (too few points after its initial BA): the reference of that
+  // solve is taken back, so the next attempts match against it again. The camera keeps moving away from it, so
+  // they see more parallax than a fresh reference would. The init worker uses it (ORB-SLAM, and the inline path,
+  // start over from the next frame): with its sparser attempts a fresh reference after a dropped map made a
+  // second marginal map, of ~1 deg parallax, that tracking lost within frames on a hand-held start.
+  void RestoreReference() { has_reference_ = last_solve_.reference_index == reference_.index; }
   bool has_reference() const { return has_reference_; }
   std::int64_t reference_index() const { return reference_.index; }
 

@@ -277,8 +277,10 @@ TEST(RunCli, TraceHasEveryStageOfEveryFrameOnItsThread) {
   for (const int threads : {2, 1}) {
     const fs::path out = dir / (threads == 2 ? "two" : "one");
     const std::string source = threads == 2 ? "" : sequence + " ";
+    // Two threads with the init worker, so that its track is checked too.
     const CliRun r = Attslam(source + "--out " + out.string() + " --max-frames 150 --saliency centre --threads " +
-                             std::to_string(threads) + " --trace " + (out / "trace.json").string());
+                             std::to_string(threads) + " --trace " + (out / "trace.json").string() +
+                             (threads == 2 ? " --init-thread second-core" : ""));
     ASSERT_EQ(r.exit_code, 0) << r.out;
     const nlohmann::json trace = ReadJson(out / "trace.json");
     const nlohmann::json stats = ReadJson(out / "stats.json");
@@ -286,7 +288,8 @@ TEST(RunCli, TraceHasEveryStageOfEveryFrameOnItsThread) {
     const auto slices = ReadTrace(trace, &threads_seen);
     const std::string mapping_thread = threads == 2 ? "mapping" : "tracking";
     const std::set<std::string> expected_threads =
-        threads == 2 ? std::set<std::string>{"tracking", "mapping", "saliency"} : std::set<std::string>{"tracking"};
+        threads == 2 ? std::set<std::string>{"tracking", "mapping", "saliency", "initialisation"}
+                     : std::set<std::string>{"tracking"};
     EXPECT_EQ(threads_seen, expected_threads);
     std::size_t tracking_events = 0;
     for (const nlohmann::json& e : trace["traceEvents"]) tracking_events += e["ph"] != "M" && e["tid"] == 1;
@@ -316,6 +319,16 @@ TEST(RunCli, TraceHasEveryStageOfEveryFrameOnItsThread) {
       }
       if (row.at("state") == "not_initialized" || row.at("method") == "init") {
         initialising += one("tracking", "initialise") != nullptr;
+      }
+      if (threads == 2 && row.at("state") == "not_initialized") {
+        // The init worker's attempts: on its own thread, one per frame whose row shows an attempt's step (the
+        // tracking thread's steps are the frames it did not hand over; no step: the frame that took a map from
+        // the worker and lost it at once).
+        const std::string& step = row.at("init_step");
+        const bool attempted =
+            !step.empty() && step != "worker_busy" && step != "awaiting_map" && step != "submitted";
+        EXPECT_EQ(one("initialisation", "initialise.attempt") != nullptr, attempted) << "frame " << f << " " << step;
+        EXPECT_NE(step, "submitted") << "frame " << f << ": its attempt's step never reached frames.csv";
       }
       if (row.at("tracked") == "1" && row.at("method") != "init") {
         ++tracked;

@@ -68,5 +68,23 @@ TEST(MotionModel, InvalidateThenUpdateAgain) {
   EXPECT_NEAR((Centre(m.Predict(Camera({0, 0.5, 0}, 0))) - Eigen::Vector3d(0, 0.8, 0)).norm(), 0.0, 1e-15);
 }
 
+TEST(MotionModel, UpdateOverSpreadsAMotionOverTheFramesItTook) {
+  // Keyframe 2 at T0, the first frame tracked after the init worker's map 4 frames later at T4: the velocity
+  // applied 4 times from T0 gives T4, and once more the prediction for frame 5.
+  const SE3d T0 = Camera({0, 0, 0}, 0), T4 = Camera({0.2, 0.04, 0.1}, 8 * kDeg);
+  MotionModel m;
+  m.UpdateOver(T4, T0, 4);
+  EXPECT_TRUE(m.valid());
+  SE3d T = T0;
+  for (int k = 0; k < 4; ++k) T = m.Predict(T);
+  EXPECT_NEAR((T.matrix() - T4.matrix()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(m.velocity().unit_quaternion().angularDistance(Eigen::Quaterniond::Identity()), 2 * kDeg, 1e-12);
+  // One frame: the plain update.
+  MotionModel one, plain;
+  one.UpdateOver(T4, T0, 1);
+  plain.Update(T4, T0);
+  EXPECT_EQ(one.velocity().matrix(), plain.velocity().matrix());
+}
+
 }  // namespace
 }  // namespace attslam::tracking

@@ -7,10 +7,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <numeric>
 #include <random>
+#include <thread>
 #include <vector>
 
+#include "runtime/tracking/init_worker.h"
 #include "tests/tracking/tracking_test_util.h"
 
 namespace attslam::tracking {
@@ -230,6 +233,70 @@ TEST(TwoViewInitializer, AFailedSolveKeepsTheReferenceForTheNextFrame) {
   ASSERT_EQ(init.Add(s.f2, 0, &ids, &message, &timings), InitStep::kMapMade);
   EXPECT_EQ(message.kf1->frame_index, 10);
   EXPECT_EQ(message.kf2->frame_index, 12);
+}
+
+// The worker (init_worker.h) runs the same Add on its own thread: the same steps and the same map as inline, and the
+// hand-over states tracking sees: idle, busy while the attempt runs, the outcome once, idle again.
+InitOutcome* AwaitOutcome(InitWorker* worker) {
+  for (int i = 0; i < 20000; ++i) {  // up to 20 s, far beyond an attempt's milliseconds
+    if (InitOutcome* o = worker->Take()) return o;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return nullptr;
+}
+
+TEST(InitWorker, MakesTheSameMapAsTheInlineInitialiserOnItsOwnThread) {
+  Scene s = MakeScene();
+  TwoViewInitializer inline_init = MakeInitializer();
+  KeyFrameIds inline_ids;
+  map::InitialMapMessage inline_message;
+  InitTimings timings;
+  ASSERT_EQ(inline_init.Add(s.f1, 2, &inline_ids, &inline_message, &timings), InitStep::kReferenceSet);
+  ASSERT_EQ(inline_init.Add(s.f2, 2, &inline_ids, &inline_message, &timings), InitStep::kMapMade);
+
+  TwoViewInitializer init = MakeInitializer();
+  KeyFrameIds ids;
+  InitWorker worker(&init, &ids);
+  ASSERT_TRUE(worker.Start(std::nullopt, nullptr).ok());
+  EXPECT_TRUE(worker.idle());
+  EXPECT_EQ(worker.Take(), nullptr);  // nothing submitted, nothing to take
+  worker.Submit(s.f1, 2);
+  EXPECT_FALSE(worker.idle());
+  InitOutcome* first = AwaitOutcome(&worker);
+  ASSERT_NE(first, nullptr);
+  EXPECT_TRUE(worker.idle());
+  EXPECT_EQ(worker.Take(), nullptr);  // taken once
+  EXPECT_EQ(first->frame_index, 10);
+  EXPECT_EQ(first->step, InitStep::kReferenceSet);
+  EXPECT_EQ(first->attempt.reference_index, 10);
+
+  // The worker copied the frame: what the caller does to its own frame afterwards does not reach the attempt.
+  TrackedFrame f2 = s.f2;
+  worker.Submit(f2, 2);
+  f2.features.undistorted.assign(f2.features.undistorted.size(), Eigen::Vector2d(1, 1));
+  InitOutcome* second = AwaitOutcome(&worker);
+  ASSERT_NE(second, nullptr);
+  EXPECT_EQ(second->frame_index, 12);
+  ASSERT_EQ(second->step, InitStep::kMapMade);
+  EXPECT_EQ(second->solve.reference_index, 10);
+  EXPECT_EQ(second->solve.frame_index, 12);
+  EXPECT_EQ(second->solve.triangulated, inline_init.last_solve().triangulated);
+  const map::InitialMapMessage& m = second->message;
+  EXPECT_EQ(m.map_id, 2);
+  EXPECT_EQ(m.kf1->id, 0);
+  EXPECT_EQ(m.kf2->id, 1);
+  EXPECT_EQ(m.kf2->features.undistorted, s.f2.features.undistorted);
+  EXPECT_EQ(ids.peek(), 2);
+  // Seeded RANSAC on the same inputs: the same solve, bit for bit.
+  ASSERT_EQ(m.points_w.size(), inline_message.points_w.size());
+  for (std::size_t i = 0; i < m.points_w.size(); ++i) EXPECT_EQ(m.points_w[i], inline_message.points_w[i]) << i;
+  EXPECT_EQ(m.keypoints, inline_message.keypoints);
+  EXPECT_EQ(m.T_c2_w.matrix(), inline_message.T_c2_w.matrix());
+
+  // Stop with an attempt in flight: it finishes, the thread joins, nothing is left running.
+  worker.Submit(s.f1, 2);
+  worker.Stop();
+  worker.Stop();  // idempotent
 }
 
 }  // namespace
