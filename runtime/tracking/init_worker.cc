@@ -10,7 +10,9 @@ InitWorker::InitWorker(TwoViewInitializer* initializer, KeyFrameIds* ids) : init
   ATTSLAM_CHECK(initializer_ != nullptr && ids_ != nullptr);
 }
 
-InitWorker::~InitWorker() { Stop(); }
+InitWorker::~InitWorker() {
+  Stop();
+}
 
 Status InitWorker::Start(std::optional<int> core, trace::Track* track) {
   ATTSLAM_CHECK(!thread_.has_value());

@@ -37,8 +37,8 @@ struct InitOutcome {
   InitStep step = InitStep::kNoReference;
   InitAttempt attempt;
   InitTimings timings;
-  InitSolve solve;                  // step == kMapMade
-  map::InitialMapMessage message;   // step == kMapMade: the new map, for tracking to send to mapping
+  InitSolve solve;                 // step == kMapMade
+  map::InitialMapMessage message;  // step == kMapMade: the new map, for tracking to send to mapping
 };
 
 class InitWorker {

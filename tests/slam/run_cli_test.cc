@@ -325,8 +325,7 @@ TEST(RunCli, TraceHasEveryStageOfEveryFrameOnItsThread) {
         // tracking thread's steps are the frames it did not hand over; no step: the frame that took a map from
         // the worker and lost it at once).
         const std::string& step = row.at("init_step");
-        const bool attempted =
-            !step.empty() && step != "worker_busy" && step != "awaiting_map" && step != "submitted";
+        const bool attempted = !step.empty() && step != "worker_busy" && step != "awaiting_map" && step != "submitted";
         EXPECT_EQ(one("initialisation", "initialise.attempt") != nullptr, attempted) << "frame " << f << " " << step;
         EXPECT_NE(step, "submitted") << "frame " << f << ": its attempt's step never reached frames.csv";
       }
