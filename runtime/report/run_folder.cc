@@ -60,17 +60,14 @@ class CsvColumns {
         }
         c.columns_[k].push_back(*v);
       }
-      c.rows_.push_back(fields.size() > 0 ? std::string(fields[0]) : std::string());
     }
     return c;
   }
   nlohmann::json& column(std::size_t k) { return columns_[k]; }
-  std::size_t rows() const { return rows_.size(); }
 
  private:
   std::vector<std::size_t> index_;
   std::vector<nlohmann::json> columns_;
-  std::vector<std::string> rows_;
 };
 
 // frames.csv's `state` is text; the page wants it as is.
@@ -111,6 +108,22 @@ void RoundAll(nlohmann::json& column) {
   for (nlohmann::json& v : column) {
     if (!v.is_null()) v = Rounded(v.get<double>());
   }
+}
+
+// The page's object of columns: "timestamp_ns" as "t_s" (seconds from t0_ns), every other column rounded.
+nlohmann::json ColumnsJson(const std::vector<std::string>& names, double t0_ns, CsvColumns* columns) {
+  nlohmann::json out;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    nlohmann::json& column = columns->column(k);
+    if (names[k] == "timestamp_ns") {
+      ToSecondsFrom(column, t0_ns);
+      out["t_s"] = std::move(column);
+    } else {
+      RoundAll(column);
+      out[names[k]] = std::move(column);
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -197,19 +210,9 @@ Result<nlohmann::json> ReadRunFolder(const fs::path& dir) {
   if (!frames.ok()) return frames.status().WithContext("reading the run " + dir.string());
   Result<nlohmann::json> states = ReadStates(dir / "frames.csv");
   if (!states.ok()) return states.status();
-  nlohmann::json f;
   const nlohmann::json& stamps = frames->column(1);
   const double t0_ns = stamps.empty() || stamps[0].is_null() ? 0.0 : stamps[0].get<double>();
-  for (std::size_t k = 0; k < kFrameColumns.size(); ++k) {
-    nlohmann::json& column = frames->column(k);
-    if (kFrameColumns[k] == "timestamp_ns") {
-      ToSecondsFrom(column, t0_ns);
-      f["t_s"] = std::move(column);
-    } else {
-      RoundAll(column);
-      f[kFrameColumns[k]] = std::move(column);
-    }
-  }
+  nlohmann::json f = ColumnsJson(kFrameColumns, t0_ns, &*frames);
   f["state"] = std::move(*states);
   run["frames"] = std::move(f);
 
@@ -217,18 +220,7 @@ Result<nlohmann::json> ReadRunFolder(const fs::path& dir) {
                                                        "est_x",        "est_y", "est_z", "error_m"};
   Result<CsvColumns> ate = CsvColumns::Read(dir / "ate.csv", kAteColumns);
   if (!ate.ok()) return ate.status().WithContext("reading the run " + dir.string());
-  nlohmann::json a;
-  for (std::size_t k = 0; k < kAteColumns.size(); ++k) {
-    nlohmann::json& column = ate->column(k);
-    if (kAteColumns[k] == "timestamp_ns") {
-      ToSecondsFrom(column, t0_ns);
-      a["t_s"] = std::move(column);
-    } else {
-      RoundAll(column);
-      a[kAteColumns[k]] = std::move(column);
-    }
-  }
-  run["ate"] = std::move(a);
+  run["ate"] = ColumnsJson(kAteColumns, t0_ns, &*ate);
 
   nlohmann::json overlays = nlohmann::json::array();
   if (stats.contains("saliency") && stats["saliency"].contains("keyframe_overlays")) {

@@ -3,7 +3,8 @@
 // A run folder is recognised by its stats.json (written last, so its presence means the run's outputs are all
 // there, slam/run.h) with "format": "attslam-run" and a "format_version" this reader knows (slam::kRunFormatVersion;
 // older runs, written before the report existed, have none). Then frames.csv (required), ate.csv (required; the
-// header alone without ground truth), trace-free. Each error names the file and what was expected.
+// header alone without ground truth) and the saliency overlays stats.json lists. A trace file, if any, is not
+// read. Each error names the file and what was expected.
 //
 // The JSON given to the page (html_report.h) per run:
 //   label, dir, stats (stats.json as written),
@@ -11,7 +12,7 @@
 //            saliency_ms, total_ms, dropped_before, latency_ms, map_keyframes, map_points}   one array per column,
 //            null for an empty field
 //   ate:    {t_s, gt_x, gt_y, gt_z, est_x, est_y, est_z, error_m}   empty arrays without ground truth
-//   overlays: [{frame, t_s, src}]   src a data: URI of the JPEG, so the page needs no other file
+//   overlays: [{frame, src}]   src a data: URI of the JPEG, so the page needs no other file
 // Times t_s are seconds from the run's first frame.
 #pragma once
 
