@@ -296,8 +296,8 @@ bool Tracker::StartOnInitialMap(FrameResult* result) {
   if (TrackReferenceKeyFrame(options_.lost_search_radius, result) && TrackLocalMap(result)) {
     Tracked(result);
     // The next frame predicts its pose from the motion since keyframe 2, spread over the frames between, rather
-    // than searching keyframe 2's points again from this pose: keyframe 2 lies several frames back, and on a
-    // hand-held start that search found too few matches to keep a young map (measured: 4 of 12 runs reset).
+    // than searching keyframe 2's points again from this pose: keyframe 2 lies several frames back, and on the
+    // built-in hand-held start that search found 28 to 35 matches, too few to keep a young map.
     motion_.UpdateOver(current_.T_c_w, kf.T_c_w, static_cast<int>(current_.index - pending_solve_.frame_index));
     result->method = "init";
   } else {
