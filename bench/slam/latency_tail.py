@@ -2,14 +2,22 @@
 """The tail of per-frame tracking time: median, p90, p99 and max per sequence, whole run and tracked frames.
 
     bench/slam/latency_tail.py ATTSLAM_BINARY SEQUENCE_DIR... [--runs N] [--threads 2] [--args="..."]
-                               [--compare-args="..."]
+                               [--compare-args="..."] [--baseline FILE [--baseline-label NAME]]
 
 Runs `attslam run SEQUENCE_DIR --threads N [--args]` RUNS times per sequence and reads frames.csv's total_ms (the
 whole Track call: the frame's time on the tracking thread). "all" is every frame, initialisation included, which
 is what a robot waiting for a pose sees; "tracked" is the frames tracked against the map. The figures are the
 median over runs of each statistic; p99/median is the issue's flatness ratio (<= 2 wanted, and max <= 25 ms).
 With --compare-args, a second configuration runs alternately in the same bench run (e.g. --args="--pin"
-against none) and gets its own rows. Python's standard library only.
+against none) and gets its own rows.
+
+--baseline FILE puts another system's per-frame tracking times beside ours (ORB-SLAM2's, by default labelled so):
+a CSV with a header and the columns `sequence` (the sequence folder's name, as in the table) and `tracking_ms`
+(one row per frame, every frame, in any order; several runs of a sequence may simply be concatenated, and are
+then pooled). ORB-SLAM2's mono_euroc keeps these times in vTimesTrack (seconds) and prints only their median and
+mean; writing each element times 1000 as a row is a two-line patch there. A sequence of ours that the file does
+not name gets no baseline row; a file without the two columns, or with a value that is not a number, is an error
+naming the file and line. Python's standard library only.
 """
 import argparse
 import csv
@@ -34,6 +42,28 @@ def summarise(values):
             "max": v[-1] if v else float("nan"), "n": len(v)}
 
 
+def read_baseline(path):
+    """{sequence: [ms, ...]} from a --baseline CSV (see the top of this file)."""
+    times = {}
+    try:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            missing = {"sequence", "tracking_ms"} - set(reader.fieldnames or [])
+            if missing:
+                sys.exit(f"{path}:1: expected the columns sequence and tracking_ms, missing {', '.join(sorted(missing))}")
+            for row in reader:
+                try:
+                    ms = float(row["tracking_ms"])
+                except (TypeError, ValueError):
+                    sys.exit(f"{path}:{reader.line_num}: tracking_ms: expected a number, got {row['tracking_ms']!r}")
+                if not ms >= 0:
+                    sys.exit(f"{path}:{reader.line_num}: tracking_ms: expected >= 0, got {ms}")
+                times.setdefault(row["sequence"], []).append(ms)
+    except OSError as e:
+        sys.exit(f"cannot read the baseline file {path}: {e.strerror}")
+    return times
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("binary")
@@ -42,7 +72,10 @@ def main():
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--args", default="", help="extra `attslam run` options")
     p.add_argument("--compare-args", default=None, help="a second configuration's options, run alternately")
+    p.add_argument("--baseline", default=None, help="CSV of another system's per-frame times (sequence,tracking_ms)")
+    p.add_argument("--baseline-label", default="ORB-SLAM2", help="its name in the table")
     a = p.parse_args()
+    baseline = read_baseline(a.baseline) if a.baseline else {}
     configs = [a.args] + ([a.compare_args] if a.compare_args is not None else [])
     rows = []
     with tempfile.TemporaryDirectory(prefix="attslam_tail_") as tmp:
@@ -61,6 +94,10 @@ def main():
                     per_config[c]["all"].append(summarise([float(x["total_ms"]) for x in frames]))
                     per_config[c]["tracked"].append(summarise(
                         [float(x["total_ms"]) for x in frames if x["tracked"] == "1" and x["method"] != "init"]))
+            name = os.path.basename(seq.rstrip("/"))
+            if name in baseline:  # one pooled distribution: its figures are those of all its frames
+                b = summarise(baseline[name])
+                rows.append((name, f"{a.baseline_label} (--baseline)", "all", b, [round(b["max"], 1)], b["n"]))
             for c in configs:
                 for part in ("all", "tracked"):
                     runs = per_config[c][part]
