@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 #include <system_error>
 #include <utility>
@@ -149,13 +150,13 @@ std::string ReadCpuModel() {
 // baseline (source none, entropy off first) first, so the page's P_i and gamma are against it.
 Status WriteSequenceReport(const CompareOptions& o, const ComparePlan& plan, std::size_t sequence, fs::path* written) {
   const eval::CompareTable& table = plan.table;
-  std::vector<std::size_t> order;
-  for (int pass = 0; pass < 3; ++pass) {
-    for (std::size_t c = 0; c < table.configs.size(); ++c) {
-      const bool none = table.configs[c].source == "none", off = table.configs[c].entropy == "off";
-      if ((pass == 0 && none && off) || (pass == 1 && none && !off) || (pass == 2 && !none)) order.push_back(c);
-    }
-  }
+  // none/off, then none with an entropy mode, then the rest, each in the table's order.
+  const auto rank = [&](std::size_t c) {
+    return table.configs[c].source != "none" ? 2 : table.configs[c].entropy != "off" ? 1 : 0;
+  };
+  std::vector<std::size_t> order(table.configs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return rank(a) < rank(b); });
   std::vector<nlohmann::json> runs;
   for (const std::size_t c : order) {
     const bool ok = std::any_of(table.runs.begin(), table.runs.end(), [&](const eval::RunRecord& r) {

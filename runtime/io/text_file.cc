@@ -31,7 +31,7 @@ bool AppendDigit(TimestampNs& value, int digit) {
 
 }  // namespace
 
-Result<TextFile> TextFile::Read(const std::filesystem::path& path) {
+Result<std::string> ReadFileBytes(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return Status::NotFound(path.string() + ": file not found");
   if (std::filesystem::is_directory(path, ec)) {
@@ -42,7 +42,13 @@ Result<TextFile> TextFile::Read(const std::filesystem::path& path) {
   std::ostringstream buffer;
   buffer << in.rdbuf();
   if (in.bad()) return Status::IoError(path.string() + ": read failed");
-  return FromString(path.string(), buffer.str());
+  return buffer.str();
+}
+
+Result<TextFile> TextFile::Read(const std::filesystem::path& path) {
+  Result<std::string> bytes = ReadFileBytes(path);
+  if (!bytes.ok()) return bytes.status();
+  return FromString(path.string(), *bytes);
 }
 
 TextFile TextFile::FromString(std::string path, std::string_view content) {

@@ -42,6 +42,10 @@ class TextFile {
   std::vector<TextLine> lines_;
 };
 
+// The whole file as bytes. NotFound when it does not exist, IoError when it is a folder or cannot be read; each
+// message starts with the path. (TextFile::Read is this, split into lines.)
+Result<std::string> ReadFileBytes(const std::filesystem::path& path);
+
 // Whitespace (space, tab, CR, LF) trimmed from both ends.
 std::string_view Trim(std::string_view s);
 // The text before the first `comment` character (the whole line when there is none), trimmed.

@@ -65,26 +65,24 @@ nlohmann::json ComparisonRows(const std::vector<nlohmann::json>& runs) {
   std::optional<double> t_ref, beta_ref;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const nlohmann::json& s = runs[i]["stats"];
-    const double frames = NumberAt(s, {"frames"}).value_or(0);
-    const std::optional<double> total = NumberAt(s, {"tracking_time_ms", "total"});
-    // The paper's mean tracking time: total / frames (stats.json's "mean" is the same, kept for older readers).
-    const std::optional<double> mean =
-        total && frames > 0 ? std::optional<double>(*total / frames) : NumberAt(s, {"tracking_time_ms", "mean"});
-    const std::optional<double> beta = NumberAt(s, {"entropy", "beta"});
+    const nlohmann::json& m = runs[i]["metrics"];  // eval::ParseRunStats's reading (run_folder.h)
+    // The paper's mean tracking time: total / frames, which is stats.json's tracking_time_ms.mean.
+    const std::optional<double> mean = NumberAt(m, {"mean_tracking_ms"});
+    const std::optional<double> beta = NumberAt(m, {"beta"});
     if (i == 0) {
       t_ref = mean;
       beta_ref = beta;
     }
     rows.push_back({{"label", runs[i]["label"]},
-                    {"frames", static_cast<long long>(frames)},
+                    {"frames", static_cast<long long>(NumberAt(s, {"frames"}).value_or(0))},
                     {"mean_ms", OrNull(mean)},
                     {"median_ms", OrNull(NumberAt(s, {"tracking_time_ms", "median"}))},
                     {"p99_ms", OrNull(NumberAt(s, {"tracking_time_ms", "p99"}))},
                     {"max_ms", OrNull(NumberAt(s, {"tracking_time_ms", "max"}))},
                     {"p_i", OrNull(eval::SpeedGain(t_ref, mean))},
-                    {"ate_rmse_m", OrNull(NumberAt(s, {"ate", "rmse_m"}))},
-                    {"keyframes", static_cast<long long>(NumberAt(s, {"keyframes"}).value_or(0))},
-                    {"tracked_ratio", OrNull(NumberAt(s, {"tracked_ratio_after_init"}))},
+                    {"ate_rmse_m", OrNull(NumberAt(m, {"ate_rmse_m"}))},
+                    {"keyframes", static_cast<long long>(NumberAt(m, {"keyframes"}).value_or(0))},
+                    {"tracked_ratio", OrNull(NumberAt(m, {"tracked_ratio"}))},
                     {"beta", OrNull(beta)},
                     {"gamma_log10", OrNull(eval::EntropyReductionGain(beta_ref, beta, 10))},
                     {"gamma_log2", OrNull(eval::EntropyReductionGain(beta_ref, beta, 2))}});

@@ -1,13 +1,12 @@
 #include "runtime/report/run_folder.h"
 
-#include <array>
+#include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "runtime/eval/compare_report.h"
 #include "runtime/io/text_file.h"
 #include "runtime/slam/run.h"
 
@@ -21,10 +20,12 @@ double Rounded(double v) {
   return std::round(v * 1e4) / 1e4;
 }
 
-// The columns of a CSV file by header name; each row's fields as numbers (null when empty).
+// The columns of a CSV file by header name; each row's fields as numbers (null when empty), or as text for the
+// columns named in `text`.
 class CsvColumns {
  public:
-  static Result<CsvColumns> Read(const fs::path& path, const std::vector<std::string>& wanted) {
+  static Result<CsvColumns> Read(const fs::path& path, const std::vector<std::string>& wanted,
+                                 const std::vector<std::string>& text = {}) {
     Result<io::TextFile> file = io::TextFile::Read(path);
     if (!file.ok()) return file.status();
     const std::vector<io::TextLine>& lines = file->lines();
@@ -49,6 +50,10 @@ class CsvColumns {
       }
       for (std::size_t k = 0; k < wanted.size(); ++k) {
         const std::string_view f = fields[c.index_[k]];
+        if (std::find(text.begin(), text.end(), wanted[k]) != text.end()) {
+          c.columns_[k].push_back(std::string(f));
+          continue;
+        }
         if (f.empty()) {
           c.columns_[k].push_back(nullptr);
           continue;
@@ -70,33 +75,6 @@ class CsvColumns {
   std::vector<nlohmann::json> columns_;
 };
 
-// frames.csv's `state` is text; the page wants it as is.
-Result<nlohmann::json> ReadStates(const fs::path& path) {
-  Result<io::TextFile> file = io::TextFile::Read(path);
-  if (!file.ok()) return file.status();
-  const std::vector<std::string_view> header = io::SplitOn(file->lines().at(0).text, ',');
-  std::size_t at = header.size();
-  for (std::size_t i = 0; i < header.size(); ++i) {
-    if (header[i] == "state") at = i;
-  }
-  if (at == header.size()) return file->ErrorAt(1, "no column 'state' in the header");
-  nlohmann::json states = nlohmann::json::array();
-  for (std::size_t r = 1; r < file->lines().size(); ++r) {
-    if (io::Trim(file->lines()[r].text).empty()) continue;
-    states.push_back(std::string(io::SplitOn(file->lines()[r].text, ',')[at]));
-  }
-  return states;
-}
-
-Result<std::string> ReadBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::NotFound("cannot open " + path.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) return Status::IoError("cannot read " + path.string());
-  return s.str();
-}
-
 // Nanosecond stamps as seconds from `t0_ns`, in place.
 void ToSecondsFrom(nlohmann::json& column, double t0_ns) {
   for (nlohmann::json& v : column) {
@@ -106,11 +84,12 @@ void ToSecondsFrom(nlohmann::json& column, double t0_ns) {
 
 void RoundAll(nlohmann::json& column) {
   for (nlohmann::json& v : column) {
-    if (!v.is_null()) v = Rounded(v.get<double>());
+    if (v.is_number()) v = Rounded(v.get<double>());
   }
 }
 
-// The page's object of columns: "timestamp_ns" as "t_s" (seconds from t0_ns), every other column rounded.
+// The page's object of columns: "timestamp_ns" as "t_s" (seconds from t0_ns), every other number rounded, text
+// as it is.
 nlohmann::json ColumnsJson(const std::vector<std::string>& names, double t0_ns, CsvColumns* columns) {
   nlohmann::json out;
   for (std::size_t k = 0; k < names.size(); ++k) {
@@ -119,7 +98,7 @@ nlohmann::json ColumnsJson(const std::vector<std::string>& names, double t0_ns, 
       ToSecondsFrom(column, t0_ns);
       out["t_s"] = std::move(column);
     } else {
-      RoundAll(column);
+      RoundAll(column);  // text columns hold no numbers: left as they are
       out[names[k]] = std::move(column);
     }
   }
@@ -166,7 +145,7 @@ Result<nlohmann::json> ReadRunFolder(const fs::path& dir) {
     return Status::NotFound(dir.string() + " is not a run folder: it has no stats.json (`attslam run --out " +
                             dir.string() + "` writes it last, so a run stopped by a kill has none)");
   }
-  Result<std::string> text = ReadBytes(stats_path);
+  Result<std::string> text = io::ReadFileBytes(stats_path);
   if (!text.ok()) return text.status();
   nlohmann::json stats = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
   if (stats.is_discarded() || !stats.is_object()) {
@@ -188,32 +167,36 @@ Result<nlohmann::json> ReadRunFolder(const fs::path& dir) {
         std::to_string(slam::kRunFormatVersion) +
         (version < slam::kRunFormatVersion ? " (run the sequence again)" : " (a newer attslam wrote it)"));
   }
-  for (const char* key : {"frames", "tracking_time_ms", "keyframes"}) {
-    if (!stats.contains(key)) {
-      return Status::ParseErrorAt(stats_path.string(), 0, std::string("no \"") + key + "\" (expected a run's stats)");
-    }
+  // The figures of the comparison table, read as `attslam compare` reads them.
+  Result<eval::RunMetrics> metrics = eval::ParseRunStats(*text, stats_path.string());
+  if (!metrics.ok()) return metrics.status();
+  if (!stats.contains("frames")) {
+    return Status::ParseErrorAt(stats_path.string(), 0, "no \"frames\" (expected a run's stats)");
   }
 
   nlohmann::json run;
   run["dir"] = dir.string();
+  const auto or_null = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
+  run["metrics"] = {{"mean_tracking_ms", metrics->mean_tracking_ms},
+                    {"keyframes", metrics->keyframes},
+                    {"tracked_ratio", metrics->tracked_ratio},
+                    {"ate_rmse_m", or_null(metrics->ate_rmse_m)},
+                    {"beta", or_null(metrics->beta)}};
   const std::string source =
       stats.contains("saliency") ? stats["saliency"].value("source", std::string("none")) : std::string("none");
   fs::path name = dir.lexically_normal().filename();
   if (name.empty()) name = dir.lexically_normal().parent_path().filename();
   run["label"] = name.string() + " (saliency " + source + ")";
 
-  static const std::vector<std::string> kFrameColumns = {"index",      "timestamp_ns",  "tracked",   "keyframe",
-                                                         "orb_ms",     "matching_ms",   "pose_ms",   "keyframe_ms",
-                                                         "mapping_ms", "saliency_ms",   "total_ms",  "dropped_before",
-                                                         "latency_ms", "map_keyframes", "map_points"};
-  Result<CsvColumns> frames = CsvColumns::Read(dir / "frames.csv", kFrameColumns);
+  static const std::vector<std::string> kFrameColumns = {
+      "index",          "timestamp_ns", "state",         "tracked",    "keyframe",    "orb_ms",
+      "matching_ms",    "pose_ms",      "keyframe_ms",   "mapping_ms", "saliency_ms", "total_ms",
+      "dropped_before", "latency_ms",   "map_keyframes", "map_points"};
+  Result<CsvColumns> frames = CsvColumns::Read(dir / "frames.csv", kFrameColumns, {"state"});
   if (!frames.ok()) return frames.status().WithContext("reading the run " + dir.string());
-  Result<nlohmann::json> states = ReadStates(dir / "frames.csv");
-  if (!states.ok()) return states.status();
   const nlohmann::json& stamps = frames->column(1);
   const double t0_ns = stamps.empty() || stamps[0].is_null() ? 0.0 : stamps[0].get<double>();
   nlohmann::json f = ColumnsJson(kFrameColumns, t0_ns, &*frames);
-  f["state"] = std::move(*states);
   run["frames"] = std::move(f);
 
   static const std::vector<std::string> kAteColumns = {"timestamp_ns", "gt_x",  "gt_y",  "gt_z",
@@ -230,7 +213,7 @@ Result<nlohmann::json> ReadRunFolder(const fs::path& dir) {
                                     "saliency.keyframe_overlays: expected objects with \"frame\" and \"file\"");
       }
       const fs::path file = dir / o["file"].get<std::string>();
-      Result<std::string> jpeg = ReadBytes(file);
+      Result<std::string> jpeg = io::ReadFileBytes(file);
       if (!jpeg.ok()) return jpeg.status().WithContext("a saliency overlay listed in " + stats_path.string());
       if (jpeg->size() < 3 || static_cast<unsigned char>((*jpeg)[0]) != 0xFF ||
           static_cast<unsigned char>((*jpeg)[1]) != 0xD8) {

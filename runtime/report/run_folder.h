@@ -8,6 +8,8 @@
 //
 // The JSON given to the page (html_report.h) per run:
 //   label, dir, stats (stats.json as written),
+//   metrics: {mean_tracking_ms, keyframes, tracked_ratio, ate_rmse_m, beta}   eval::ParseRunStats's reading, the
+//            same as `attslam compare`'s (stats.json lacking one of its required fields is an error)
 //   frames: {index, t_s, state, tracked, keyframe, orb_ms, matching_ms, pose_ms, keyframe_ms, mapping_ms,
 //            saliency_ms, total_ms, dropped_before, latency_ms, map_keyframes, map_points}   one array per column,
 //            null for an empty field

@@ -9,13 +9,12 @@
 //   OUT/keyframe_entropy.csv  one row per keyframe made: the log-determinant of its motion's covariance and its
 //                       entropy (slam/entropy_report.h)
 //   OUT/ate.csv         with ground truth: the main map's pairs as the ATE compared them (ground truth and the
-//                       Sim(3)-aligned estimate, camera positions, and the error); the header alone without
+//                       Sim(3)-aligned estimate, camera positions, and the error); the header alone without it
 //   OUT/saliency_keyframes/frame_<index>.jpg  with saliency on: a few keyframes, spread over the run, with their
 //                       own frame's saliency map blended over them (listed in stats.json saliency.keyframe_overlays)
 //   OUT/stats.json      format and format_version (kRunFormat), counts, tracking-time statistics (mean = total /
-//   frames, as the Attention-SLAM paper defines
-//                       mean tracking time), mapping statistics, the entropy criterion's counts and beta and, with
-//                       ground truth, the Sim(3) ATE
+//                       frames, as the Attention-SLAM paper defines mean tracking time), mapping statistics, the
+//                       entropy criterion's counts and beta and, with ground truth, the Sim(3) ATE
 // Every output is written when the run ends, however it ends: at the last frame, on a stop request (Ctrl-C), or at
 // an input error part-way (the error is returned after the files are written, so nothing computed is lost).
 // Kill-safety: each file is written whole to a temporary sibling and renamed (io::WriteFileAtomic), so it is either

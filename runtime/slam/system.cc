@@ -196,6 +196,7 @@ Result<tracking::FrameResult> System::ProcessWithSaliencyStage(const cv::Mat& im
 void System::Finish() {
   if (finished_) return;
   finished_ = true;
+  if (tracker_) tracker_->DrainInitWorker();  // every frame handed to the worker gets its step in frames.csv
   if (threaded_) threaded_->Stop();
 }
 

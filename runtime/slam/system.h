@@ -56,7 +56,8 @@ struct SystemOptions {
   // thread, where its attempts cost 5 to 20 ms a frame while the camera moves before a map exists. Off by
   // default for runs as fast as tracking goes: the worker then attempts only every second or third frame, which
   // on the built-in hand-held start sometimes meets a marginal (~1.0 deg) solve that tracking loses, and resets
-  // (2 of 24 loaded runs; inline 0 of 24). RunOptions turns it on for --realtime, where it attempts every frame.
+  // (2 and 3 of 24 loaded runs; inline 0 of 24). RunOptions turns it on for --realtime, where it attempts every
+  // frame.
   bool init_on_second_core = false;
   int queue_capacity = 8;   // keyframe messages in flight
   int saliency_queue_capacity = 64;  // threaded saliency: frame requests, holds and messages in flight

@@ -50,6 +50,13 @@ InitOutcome* InitWorker::Take() {
   return &outcome_;
 }
 
+InitOutcome* InitWorker::AwaitTake() {
+  for (int s = state_.load(std::memory_order_acquire); s == kSubmitted; s = state_.load(std::memory_order_acquire)) {
+    state_.wait(s, std::memory_order_acquire);
+  }
+  return Take();
+}
+
 void InitWorker::Run() {
   for (;;) {
     int s = state_.load(std::memory_order_acquire);
@@ -59,19 +66,21 @@ void InitWorker::Run() {
     }
     if (s == kStopped) return;
     const SteadyClock::time_point t0 = SteadyClock::now();
+    InitTimings timings;
+    const InitStep step = initializer_->Add(job_, map_id_, ids_, &outcome_.message, &timings);
     outcome_.frame_index = job_.index;
-    outcome_.timings = InitTimings{};
-    outcome_.step = initializer_->Add(job_, map_id_, ids_, &outcome_.message, &outcome_.timings);
     outcome_.attempt = initializer_->last_attempt();
-    if (outcome_.step == InitStep::kMapMade) outcome_.solve = initializer_->last_solve();
+    outcome_.attempt.step = step;
+    if (step == InitStep::kMapMade) outcome_.solve = initializer_->last_solve();
     if (trace_ != nullptr) {
       trace_->Slice("initialise.attempt", t0, SteadyClock::now(), job_.index,
-                    {{"matching_ms", outcome_.timings.matching_ms},
-                     {"two_view_ms", outcome_.timings.solve_ms},
-                     {"map_made", outcome_.step == InitStep::kMapMade ? 1.0 : 0.0}});
+                    {{"matching_ms", timings.matching_ms},
+                     {"two_view_ms", timings.solve_ms},
+                     {"map_made", step == InitStep::kMapMade ? 1.0 : 0.0}});
     }
     int expected = kSubmitted;
     if (!state_.compare_exchange_strong(expected, kDone, std::memory_order_acq_rel)) return;  // stopped meanwhile
+    state_.notify_all();                                                                      // AwaitTake
   }
 }
 

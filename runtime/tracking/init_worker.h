@@ -34,11 +34,9 @@ namespace attslam::tracking {
 // What one attempt on one frame gave.
 struct InitOutcome {
   std::int64_t frame_index = -1;
-  InitStep step = InitStep::kNoReference;
-  InitAttempt attempt;
-  InitTimings timings;
-  InitSolve solve;                 // step == kMapMade
-  map::InitialMapMessage message;  // step == kMapMade: the new map, for tracking to send to mapping
+  InitAttempt attempt;             // attempt.step is what Add returned
+  InitSolve solve;                 // attempt.step == kMapMade
+  map::InitialMapMessage message;  // attempt.step == kMapMade: the new map, for tracking to send to mapping
 };
 
 class InitWorker {
@@ -61,8 +59,8 @@ class InitWorker {
   void Submit(const TrackedFrame& frame, int map_id);
   // The finished attempt, once there is one (then idle() again): valid until the next Submit. Null otherwise.
   InitOutcome* Take();
-  // An attempt is submitted or running.
-  bool busy() const { return state_.load(std::memory_order_acquire) == kSubmitted; }
+  // End of stream: waits for the attempt in progress, if any, then Take().
+  InitOutcome* AwaitTake();
 
  private:
   enum State : int { kIdle, kSubmitted, kDone, kStopped };

@@ -168,6 +168,13 @@ Status Tracker::StartInitWorker(std::optional<int> core, trace::Track* track) {
   return init_worker_->Start(core, track);
 }
 
+void Tracker::DrainInitWorker() {
+  if (!init_worker_) return;
+  if (const InitOutcome* outcome = init_worker_->AwaitTake()) {
+    worker_attempts_.push_back({outcome->frame_index, outcome->attempt});
+  }
+}
+
 void Tracker::Initialize(FrameResult* result) {
   if (init_worker_) {
     InitializeWithWorker(result);
@@ -260,7 +267,7 @@ void Tracker::InitializeWithWorker(FrameResult* result) {
   }
   if (InitOutcome* outcome = init_worker_->Take()) {
     worker_attempts_.push_back({outcome->frame_index, outcome->attempt});
-    if (outcome->step == InitStep::kMapMade) {
+    if (outcome->attempt.step == InitStep::kMapMade) {
       pending_solve_ = outcome->solve;
       pending_kf2_ = outcome->message.kf2->id;
       mapping_.Send(std::move(outcome->message));

@@ -166,6 +166,9 @@ class Tracker {
     InitAttempt attempt;
   };
   const std::vector<FrameInitAttempt>& worker_init_attempts() const { return worker_attempts_; }
+  // End of stream: the init worker's attempt in flight, if any, finishes and joins worker_init_attempts() (a map it
+  // made is not sent). No Track after it.
+  void DrainInitWorker();
 
   TrackingState state() const { return state_.state(); }
   // The frame two-view initialisation is matching against (its keyframe 1 if it succeeds), while it has one;

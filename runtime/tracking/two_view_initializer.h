@@ -46,7 +46,7 @@ struct TwoViewInitializerOptions {
 // What one Add did, and the time it spent (the message is only filled for kMapMade).
 // kNoMotion: matched, but too little motion since the reference to try a solve (min_motion_deg).
 // The last three are not Add's but the tracker's, when the initialiser runs on its own thread (init_worker.h):
-// kSubmitted, the frame was handed to the worker (frames.csv shows the worker's step instead once it is known);
+// kSubmitted, the frame was handed to the worker (frames.csv shows the worker's step in its place);
 // kWorkerBusy, the worker was still on an earlier frame, so this one is not attempted; kAwaitingMap, a map was
 // made and mapping's answer (the initial BA) has not come yet.
 enum class InitStep {

@@ -33,7 +33,8 @@ constexpr const char* kFramesHeader =
     "init_matches,init_parallax_deg,init_h_ratio,init_failure,dropped_before,queue_wait_ms,latency_ms,map_keyframes,"
     "map_points\n";
 
-// A run folder as `attslam run` writes it, three frames, with ground truth; `mean_ms` sets the tracking time.
+// A run folder as `attslam run` writes it, three frames, with ground truth; `total_ms` is every frame's
+// tracking time.
 fs::path MakeRun(const std::string& name, double total_ms, double beta, double ate) {
   const fs::path dir = FreshDir(name);
   const std::string t = std::to_string(total_ms);
@@ -47,10 +48,11 @@ fs::path MakeRun(const std::string& name, double total_ms, double beta, double a
         "1050000000,0,0,0,0.001,0,0,0.001\n1100000000,0.1,0,0,0.1,0.002,0,0.002\n");
   Write(dir / "stats.json",
         "{\"format\": \"attslam-run\", \"format_version\": " + std::to_string(slam::kRunFormatVersion) +
-            ", \"frames\": 3, \"keyframes\": 2, " +
-            "\"tracking_time_ms\": {\"total\": " + std::to_string(3 * total_ms) + ", \"median\": " + t +
-            ", \"p99\": " + t + ", \"max\": " + t + "}, " + "\"entropy\": {\"beta\": " + std::to_string(beta) +
-            "}, \"ate\": {\"rmse_m\": " + std::to_string(ate) + "}, \"saliency\": {\"source\": \"none\"}}");
+            ", \"frames\": 3, \"keyframes\": 2, \"tracked_ratio_after_init\": 1.0, \"resets\": 0, " +
+            "\"tracking_time_ms\": {\"total\": " + std::to_string(3 * total_ms) + ", \"mean\": " + t +
+            ", \"median\": " + t + ", \"p99\": " + t + ", \"max\": " + t + "}, " +
+            "\"entropy\": {\"beta\": " + std::to_string(beta) + "}, \"ate\": {\"rmse_m\": " + std::to_string(ate) +
+            "}, \"saliency\": {\"source\": \"none\"}}");
   return dir;
 }
 
@@ -107,7 +109,8 @@ TEST(ReadRunFolder, ANonRunAnOlderRunAndBrokenFilesAreClearErrors) {
   const fs::path overlay = MakeRun("overlay", 4.0, 20.0, 0.01);
   Write(overlay / "stats.json",
         "{\"format\": \"attslam-run\", \"format_version\": 1, \"frames\": 3, \"keyframes\": 2, "
-        "\"tracking_time_ms\": {}, \"saliency\": {\"source\": \"centre\", \"keyframe_overlays\": "
+        "\"tracked_ratio_after_init\": 1.0, \"resets\": 0, \"tracking_time_ms\": {\"mean\": 4.0}, "
+        "\"saliency\": {\"source\": \"centre\", \"keyframe_overlays\": "
         "[{\"frame\": 1, \"file\": \"saliency_keyframes/frame_1.jpg\"}]}}");
   e = ReadRunFolder(overlay).status().message();
   EXPECT_NE(e.find("saliency_keyframes/frame_1.jpg"), std::string::npos) << e;

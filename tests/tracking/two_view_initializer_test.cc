@@ -267,7 +267,7 @@ TEST(InitWorker, MakesTheSameMapAsTheInlineInitialiserOnItsOwnThread) {
   EXPECT_TRUE(worker.idle());
   EXPECT_EQ(worker.Take(), nullptr);  // taken once
   EXPECT_EQ(first->frame_index, 10);
-  EXPECT_EQ(first->step, InitStep::kReferenceSet);
+  EXPECT_EQ(first->attempt.step, InitStep::kReferenceSet);
   EXPECT_EQ(first->attempt.reference_index, 10);
 
   // The worker copied the frame: what the caller does to its own frame afterwards does not reach the attempt.
@@ -277,7 +277,7 @@ TEST(InitWorker, MakesTheSameMapAsTheInlineInitialiserOnItsOwnThread) {
   InitOutcome* second = AwaitOutcome(&worker);
   ASSERT_NE(second, nullptr);
   EXPECT_EQ(second->frame_index, 12);
-  ASSERT_EQ(second->step, InitStep::kMapMade);
+  ASSERT_EQ(second->attempt.step, InitStep::kMapMade);
   EXPECT_EQ(second->solve.reference_index, 10);
   EXPECT_EQ(second->solve.frame_index, 12);
   EXPECT_EQ(second->solve.triangulated, inline_init.last_solve().triangulated);
